@@ -1,0 +1,276 @@
+"""The one event type every stage of dvsgrasp reads and writes.
+
+Convention
+----------
+Events are a numpy structured array of :data:`EVENT_DTYPE` — ``t`` int64 microseconds, ``x`` int16,
+``y`` int16, ``p`` int8 (1 = ON, 0 = OFF) — sorted by ``t``. Field names follow tonic's.
+x grows to the right and **y grows upwards**, the origin is the bottom-left pixel (jAER's convention
+for the DVS128). When events are accumulated into an image, ``image[y, x]``: row = y, so plot with
+``origin="lower"``. The sensor size travels with the events in a :class:`Recording`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from .errors import CorruptDataError, EventOrderError, FormatError
+
+__all__ = [
+    "EVENT_DTYPE",
+    "Recording",
+    "as_events",
+    "empty_events",
+    "make_events",
+    "validate_events",
+    "summarize",
+]
+
+#: The event dtype: t (µs), x, y (pixels, y up), p (1 ON, 0 OFF).
+EVENT_DTYPE = np.dtype([("t", "<i8"), ("x", "<i2"), ("y", "<i2"), ("p", "i1")])
+
+# Field spellings found in other libraries, mapped to ours.
+_ALIASES = {
+    "t": ("t", "timestamp", "timestamps", "ts", "time"),
+    "x": ("x",),
+    "y": ("y",),
+    "p": ("p", "polarity", "pol", "on", "polarities"),
+}
+
+
+@dataclass(frozen=True, eq=False)
+class Recording:
+    """Events together with the sensor they came from.
+
+    Parameters
+    ----------
+    events : ndarray of EVENT_DTYPE
+        Sorted by ``t`` (µs); coordinates inside ``[0, width) × [0, height)``, y up.
+    width, height : int
+        Sensor size in pixels.
+    format : str
+        The format the events were read from (``"aedat2"``, ``"evt3"``, ...), empty when built in memory.
+    meta : mapping
+        What the file says about itself (header lines, camera name, creation time...).
+    path : str or None
+        The file the events came from.
+    """
+
+    events: np.ndarray
+    width: int
+    height: int
+    format: str = ""
+    meta: Mapping[str, Any] = field(default_factory=dict)
+    path: str | None = None
+
+    @property
+    def sensor_size(self) -> tuple[int, int]:
+        """``(width, height)`` in pixels."""
+        return (self.width, self.height)
+
+    def __len__(self) -> int:
+        return len(self.events)
+
+    def with_events(self, events: np.ndarray) -> "Recording":
+        """The same recording (sensor, format, metadata) holding other events."""
+        return replace(self, events=events)
+
+    def summary(self) -> dict[str, Any]:
+        """See :func:`summarize`."""
+        return summarize(self)
+
+
+def empty_events(n: int = 0) -> np.ndarray:
+    """A zeroed event array of length ``n``."""
+    return np.zeros(n, dtype=EVENT_DTYPE)
+
+
+def make_events(t: Any, x: Any, y: Any, p: Any) -> np.ndarray:
+    """Pack four equally long columns into an :data:`EVENT_DTYPE` array (no sorting, no checks).
+
+    ``p`` may be boolean, 0/1 or −1/+1; anything > 0 is ON.
+    """
+    t = np.asarray(t)
+    ev = np.empty(len(t), dtype=EVENT_DTYPE)
+    ev["t"] = t
+    ev["x"] = x
+    ev["y"] = y
+    ev["p"] = np.asarray(p) > 0
+    return ev
+
+
+def validate_events(
+    events: np.ndarray, sensor_size: tuple[int, int] | None = None, source: str = "events"
+) -> np.ndarray:
+    """Check the dtype, coordinates and time order; return ``events`` unchanged.
+
+    Raises
+    ------
+    FormatError
+        ``events`` is not an :data:`EVENT_DTYPE` array.
+    CorruptDataError
+        A coordinate lies outside the sensor or a polarity is not 0/1 (the message names the first bad event).
+    EventOrderError
+        A timestamp is smaller than the one before it (the message names the event).
+    """
+    if not isinstance(events, np.ndarray) or events.dtype != EVENT_DTYPE:
+        raise FormatError(f"{source}: expected an array of dtype {EVENT_DTYPE}, got {getattr(events, 'dtype', type(events))}")
+    if len(events) == 0:
+        return events
+    if sensor_size is not None:
+        w, h = sensor_size
+        bad = (events["x"] < 0) | (events["x"] >= w) | (events["y"] < 0) | (events["y"] >= h)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise CorruptDataError(
+                f"{source}: event {i} at (x={events['x'][i]}, y={events['y'][i]}) lies outside the {w}x{h} sensor"
+            )
+    badp = (events["p"] != 0) & (events["p"] != 1)
+    if badp.any():
+        i = int(np.argmax(badp))
+        raise CorruptDataError(f"{source}: event {i} has polarity {events['p'][i]}, expected 0 (OFF) or 1 (ON)")
+    back = np.diff(events["t"]) < 0
+    if back.any():
+        i = int(np.argmax(back)) + 1
+        raise EventOrderError(
+            f"{source}: timestamps go backwards at event {i} ({events['t'][i - 1]} -> {events['t'][i]} µs)"
+        )
+    return events
+
+
+def _field(names: Sequence[str], key: str) -> str | None:
+    for alias in _ALIASES[key]:
+        if alias in names:
+            return alias
+    return None
+
+
+def _columns_from_mapping(obj: Any, names: Sequence[str]) -> dict[str, np.ndarray]:
+    cols = {}
+    for key in "txyp":
+        name = _field(names, key)
+        if name is None:
+            raise FormatError(f"cannot convert to events: no field for {key!r} among {list(names)}")
+        cols[key] = np.asarray(obj[name])
+    return cols
+
+
+def _as_int_times(t: np.ndarray) -> np.ndarray:
+    if np.issubdtype(t.dtype, np.floating):
+        # Floats are taken as microseconds (tonic's convention); rounding, not truncation.
+        return np.rint(t).astype(np.int64)
+    return t.astype(np.int64, copy=False)
+
+
+def as_events(
+    obj: Any,
+    sensor_size: tuple[int, int] | None = None,
+    *,
+    columns: str | None = None,
+    sort: bool = False,
+) -> Recording:
+    """Convert events from another library or a plain array into a :class:`Recording`.
+
+    Accepted inputs
+    ---------------
+    - a :class:`Recording` (returned as is, or with ``sensor_size`` replaced);
+    - a structured array or a mapping of columns with fields x, y, t, p in any order and dtype
+      (tonic), ``on`` as the polarity (aedat, faery), ``timestamp``/``polarity`` (dv-processing);
+    - a dv-processing ``EventStore`` (anything with a ``.numpy()`` method returning such an array);
+    - an (N, 4) array, with ``columns`` naming its column order, e.g. ``"txyp"`` or ``"xytp"``.
+
+    Polarity: boolean, 0/1 or −1/+1; anything > 0 becomes ON (1). Floating timestamps are taken
+    as microseconds and rounded.
+
+    Parameters
+    ----------
+    sensor_size : (width, height), optional
+        When omitted, taken from the input's own resolution if it has one, else ``max + 1`` of x and y.
+    columns : str, optional
+        Column order of an (N, 4) array.
+    sort : bool
+        Sort by ``t`` (stable) instead of raising :class:`EventOrderError` on unsorted input.
+
+    Raises
+    ------
+    FormatError
+        The input's layout cannot be understood (an (N, 4) array without ``columns``, a missing field...).
+    CorruptDataError, EventOrderError
+        As :func:`validate_events`.
+    """
+    if isinstance(obj, Recording):
+        if sensor_size is None or tuple(sensor_size) == obj.sensor_size:
+            return obj
+        w, h = (int(v) for v in sensor_size)
+        return replace(obj, events=validate_events(obj.events, (w, h)), width=w, height=h)
+
+    fmt = ""
+    if hasattr(obj, "numpy") and callable(obj.numpy) and not isinstance(obj, np.ndarray):
+        fmt = type(obj).__name__
+        obj = obj.numpy()
+
+    if isinstance(obj, Mapping):
+        cols = _columns_from_mapping(obj, list(obj.keys()))
+    else:
+        arr = np.asarray(obj)
+        if arr.dtype.names:
+            cols = _columns_from_mapping(arr, arr.dtype.names)
+        elif arr.ndim == 2 and arr.shape[1] == 4:
+            if columns is None or sorted(columns) != sorted("ptxy"):
+                raise FormatError(
+                    "an (N, 4) array needs its column order, e.g. as_events(a, columns='txyp'); got "
+                    f"columns={columns!r}"
+                )
+            cols = {key: arr[:, columns.index(key)] for key in "txyp"}
+        elif arr.size == 0:
+            cols = {key: np.zeros(0) for key in "txyp"}
+        else:
+            raise FormatError(f"cannot convert an array of shape {arr.shape} and dtype {arr.dtype} to events")
+
+    t = _as_int_times(cols["t"])
+    p = cols["p"]
+    if p.dtype != bool and p.size and not np.isin(np.unique(p), (-1, 0, 1)).all():
+        raise CorruptDataError(f"polarity values {np.unique(p)[:5]} are not boolean, 0/1 or -1/+1")
+    events = make_events(t, cols["x"], cols["y"], p)
+    if sort and len(events) and (np.diff(events["t"]) < 0).any():
+        events = events[np.argsort(events["t"], kind="stable")]
+
+    if sensor_size is None:
+        if len(events):
+            sensor_size = (int(events["x"].max()) + 1, int(events["y"].max()) + 1)
+        else:
+            sensor_size = (0, 0)
+    w, h = (int(v) for v in sensor_size)
+    validate_events(events, (w, h))
+    return Recording(events, w, h, format=fmt)
+
+
+def summarize(recording: Recording) -> dict[str, Any]:
+    """The facts ``dvsgrasp info --json`` prints.
+
+    Keys: ``format, width, height, n_events, t_first_us, t_last_us, x_min, x_max, y_min, y_max, n_on``
+    (ranges inclusive; ``None`` for an empty recording).
+    """
+    ev = recording.events
+    n = len(ev)
+
+    def rng(a: np.ndarray) -> tuple[int | None, int | None]:
+        return (int(a.min()), int(a.max())) if n else (None, None)
+
+    x_min, x_max = rng(ev["x"])
+    y_min, y_max = rng(ev["y"])
+    return {
+        "format": recording.format,
+        "width": int(recording.width),
+        "height": int(recording.height),
+        "n_events": int(n),
+        "t_first_us": int(ev["t"][0]) if n else None,
+        "t_last_us": int(ev["t"][-1]) if n else None,
+        "x_min": x_min,
+        "x_max": x_max,
+        "y_min": y_min,
+        "y_max": y_max,
+        "n_on": int(np.count_nonzero(ev["p"] == 1)),
+    }
