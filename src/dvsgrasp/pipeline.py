@@ -1,0 +1,383 @@
+"""The real-time pipeline: events in, one decision per window out, one command per approach.
+
+Data flow per N-event window (window k = events [kN, (k+1)N) of the valid events received)::
+
+    background-activity filter (state spans windows) → estimate_orientation → grasp_input → model.predict
+
+Then a :class:`Fuser` collects the windows of one approach and issues a single hand command
+(``rotate_wrist(angle_deg)`` then ``set_grasp(grasp)``) once the most recent windows agree and are
+confident, or abstains and says why.
+
+Feeding the same events in chunks of any size gives identical decisions: windows are defined by event
+counts, and every stateful stage (the noise filter, the fuser) sees the same events in the same order.
+Memory is bounded: at most one partial window is buffered, whatever the stream's length.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import asdict, dataclass, field
+from typing import Any, Callable, Iterable, Iterator, Sequence
+
+import numpy as np
+
+from .events import EVENT_DTYPE, Recording
+from .hand import HandController
+
+__all__ = [
+    "PipelineConfig",
+    "WindowDecision",
+    "Decision",
+    "Fuser",
+    "Pipeline",
+    "StreamStats",
+    "axis_mean",
+]
+
+GRASPS = ("power", "pinch", "tripod")
+
+
+def axis_mean(angles_deg: Sequence[float], weights: Sequence[float] | None = None) -> tuple[float, float]:
+    """Circular mean and spread of axes (period 180°).
+
+    Convention: angles in degrees from +y, counter-clockwise positive; the mean is wrapped to [−90, 90).
+    The spread is the circular standard deviation of the axes, in degrees (0 when they all agree).
+
+    Returns ``(nan, inf)`` for an empty input.
+    """
+    a = np.radians(np.asarray(angles_deg, dtype=float)) * 2.0
+    if a.size == 0:
+        return math.nan, math.inf
+    w = np.ones_like(a) if weights is None else np.asarray(weights, dtype=float)
+    z = np.sum(w * np.exp(1j * a)) / max(np.sum(w), 1e-12)
+    r = min(abs(z), 1.0)
+    mean = math.degrees(np.angle(z) / 2.0)
+    mean = (mean + 90.0) % 180.0 - 90.0
+    spread = math.degrees(math.sqrt(-2.0 * math.log(r)) / 2.0) if r > 0 else math.inf
+    return mean, spread
+
+
+@dataclass(frozen=True)
+class PipelineConfig:
+    """Every threshold of the pipeline, with the defaults chosen on the benchmark (see docs/pipeline.md).
+
+    Parameters
+    ----------
+    n_events : events per window (the paper's temporal ROI).
+    orientation : ``"prst"`` (the paper's PRST+NDIST) or ``"pca"``.
+    noise_filter : apply the background-activity filter before the ROI.
+    min_window_score : a window abstains (``grasp`` = None) when its best head's probability is below this.
+    fuse_windows : the fused decision looks at the most recent this-many usable windows.
+    min_windows : fewest usable windows before a command may issue.
+    min_confidence : the fused probability of the chosen grasp must reach this.
+    min_agreement : fraction of the fused windows whose own grasp equals the fused grasp.
+    max_spread_deg : circular spread of the fused windows' angles must not exceed this.
+    """
+
+    n_events: int = 2000
+    orientation: str = "prst"
+    noise_filter: bool = True
+    min_window_score: float = 0.5
+    fuse_windows: int = 5
+    min_windows: int = 3
+    min_confidence: float = 0.8
+    min_agreement: float = 0.8
+    max_spread_deg: float = 10.0
+
+    def __post_init__(self) -> None:
+        if self.n_events < 10:
+            raise ValueError(f"n_events must be >= 10, got {self.n_events}")
+        if self.orientation not in ("prst", "pca"):
+            raise ValueError(f"orientation must be 'prst' or 'pca', got {self.orientation!r}")
+        if not 1 <= self.min_windows <= self.fuse_windows:
+            raise ValueError("need 1 <= min_windows <= fuse_windows")
+
+
+@dataclass(frozen=True)
+class WindowDecision:
+    """What one window says. ``grasp`` is None when the window abstains."""
+
+    window: int
+    t_start_us: int
+    t_end_us: int
+    n_events: int
+    n_used: int
+    angle_deg: float | None
+    reliable: bool
+    grasp: str | None
+    scores: dict[str, float]
+    confidence: float
+
+    def to_json(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class Decision:
+    """The command for one approach, or the reason there is none (``issued`` False)."""
+
+    issued: bool
+    angle_deg: float | None
+    grasp: str | None
+    scores: dict[str, float]
+    confidence: float
+    n_windows: int
+    windows: tuple[int, ...]
+    t_us: int | None
+    reason: str
+
+    def to_json(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["windows"] = list(self.windows)
+        return d
+
+
+class Fuser:
+    """Fuse the usable windows of one approach into one command (or an abstention).
+
+    A window is usable when its orientation is reliable and its scores exist. The fuser keeps the
+    most recent ``fuse_windows`` usable windows and issues once all of: at least ``min_windows`` of them,
+    their angles' circular spread ≤ ``max_spread_deg``, the vote for the fused grasp (argmax of the mean
+    scores) ≥ ``min_agreement`` and its mean probability ≥ ``min_confidence``. After issuing it stays
+    silent until :meth:`reset` (one command per approach).
+    """
+
+    def __init__(self, config: PipelineConfig) -> None:
+        self.config = config
+        self.reset()
+
+    def reset(self) -> None:
+        self._recent: deque[WindowDecision] = deque(maxlen=self.config.fuse_windows)
+        self.issued: Decision | None = None
+        self.n_seen = 0
+        self.n_usable = 0
+
+    def _evaluate(self) -> Decision:
+        cfg = self.config
+        recent = list(self._recent)
+        if not recent:
+            reason = "no window with a reliable orientation" if self.n_seen else "no complete window"
+            return Decision(False, None, None, {}, 0.0, 0, (), None, reason)
+        mean_scores = {g: float(np.mean([w.scores[g] for w in recent])) for g in GRASPS}
+        grasp = max(GRASPS, key=lambda g: mean_scores[g])
+        agreement = sum(w.grasp == grasp for w in recent) / len(recent)
+        angle, spread = axis_mean([w.angle_deg for w in recent])  # type: ignore[misc]
+        confidence = mean_scores[grasp] * agreement
+        problems = []
+        if len(recent) < cfg.min_windows:
+            problems.append(f"only {len(recent)} usable window(s), need {cfg.min_windows}")
+        if spread > cfg.max_spread_deg:
+            problems.append(f"angles disagree (spread {spread:.1f} deg > {cfg.max_spread_deg:g})")
+        if agreement < cfg.min_agreement:
+            problems.append(f"windows disagree on the grasp ({agreement:.0%} < {cfg.min_agreement:.0%})")
+        if mean_scores[grasp] < cfg.min_confidence:
+            problems.append(f"low confidence ({mean_scores[grasp]:.2f} < {cfg.min_confidence:g})")
+        return Decision(
+            issued=not problems,
+            angle_deg=round(angle, 3),
+            grasp=grasp,
+            scores={g: round(s, 6) for g, s in mean_scores.items()},
+            confidence=round(confidence, 6),
+            n_windows=len(recent),
+            windows=tuple(w.window for w in recent),
+            t_us=recent[-1].t_end_us,
+            reason="; ".join(problems) if problems else "recent windows agree",
+        )
+
+    def add(self, window: WindowDecision) -> Decision | None:
+        """Take one window; return the Decision the moment a command issues, else None."""
+        self.n_seen += 1
+        if self.issued is not None or not window.reliable or not window.scores:
+            return None
+        self.n_usable += 1
+        self._recent.append(window)
+        decision = self._evaluate()
+        if decision.issued:
+            self.issued = decision
+            return decision
+        return None
+
+    def final(self) -> Decision:
+        """The issued command, or — at the end of an approach — why none issued."""
+        if self.issued is not None:
+            return self.issued
+        d = self._evaluate()
+        return Decision(False, None, None, d.scores, d.confidence, d.n_windows, d.windows, d.t_us, d.reason)
+
+
+@dataclass
+class StreamStats:
+    """Every event the pipeline received is counted once: ``received = used + dropped_* + pending``."""
+
+    received: int = 0
+    used: int = 0  # went into a window and on to the estimators
+    dropped_invalid: int = 0  # outside the sensor, bad polarity, or timestamp going backwards
+    dropped_noise: int = 0  # removed by the background-activity filter
+    pending: int = 0  # waiting for their window to fill
+    windows: int = 0
+
+    def to_json(self) -> dict[str, int]:
+        return asdict(self)
+
+
+WindowFn = Callable[[np.ndarray], WindowDecision]
+
+
+class Pipeline:
+    """Streaming decisions from events fed in chunks of any size.
+
+    Parameters
+    ----------
+    sensor_size : (width, height) of the sensor the events come from.
+    config : thresholds (see :class:`PipelineConfig`).
+    model : a grasp model with ``predict((n, 64, 64) float32) -> (n, 3)`` probabilities in ``GRASPS`` order;
+        ``None`` loads the shipped default (onnxruntime, no torch).
+    hand : a :class:`~dvsgrasp.hand.HandController` that receives the command of each approach.
+
+    Examples
+    --------
+    >>> pipe = Pipeline((128, 128), hand=SimulatedHand())          # doctest: +SKIP
+    >>> for chunk in dvsgrasp.iter_chunks("pen.aedat"):             # doctest: +SKIP
+    ...     for w in pipe.feed(chunk.events): print(w.window, w.angle_deg, w.grasp)
+    >>> pipe.finish().to_json()                                     # doctest: +SKIP
+    """
+
+    def __init__(
+        self,
+        sensor_size: tuple[int, int] = (128, 128),
+        config: PipelineConfig | None = None,
+        model: Any = None,
+        hand: HandController | None = None,
+    ) -> None:
+        self.sensor_size = (int(sensor_size[0]), int(sensor_size[1]))
+        self.config = config or PipelineConfig()
+        if model is None:
+            from .grasp import load_model
+
+            model = load_model()
+        self.model = model
+        self.hand = hand
+        self.fuser = Fuser(self.config)
+        self.stats = StreamStats()
+        self.commands: list[Decision] = []
+        self._buf = np.empty(self.config.n_events, dtype=EVENT_DTYPE)
+        self._fill = 0
+        self._last_t = np.iinfo(np.int64).min
+        self._window_index = 0
+        self._filter = self._make_filter()
+
+    # ---- stages -------------------------------------------------------------------------------------------
+    def _make_filter(self) -> Any:
+        if not self.config.noise_filter:
+            return None
+        from .windows import StreamingBackgroundActivityFilter
+
+        return StreamingBackgroundActivityFilter(self.sensor_size)
+
+    def _decide_window(self, events: np.ndarray) -> WindowDecision:
+        from .grasp import grasp_input
+        from .orientation import estimate_orientation
+
+        cfg = self.config
+        used = self._filter(events) if self._filter is not None else events
+        self.stats.dropped_noise += len(events) - len(used)
+        self.stats.used += len(used)
+        orient = estimate_orientation(used, self.sensor_size, method=cfg.orientation, noise_filter=False)
+        scores: dict[str, float] = {}
+        grasp = None
+        confidence = 0.0
+        angle = float(orient.angle_deg) if orient.reliable else None
+        if orient.reliable:
+            x = grasp_input(used, orient.angle_deg, sensor_size=self.sensor_size)
+            probs = np.asarray(self.model.predict(x[None]), dtype=float)[0]
+            scores = {g: round(float(p), 6) for g, p in zip(GRASPS, probs)}
+            best = int(np.argmax(probs))
+            confidence = float(probs[best])
+            if confidence >= cfg.min_window_score:
+                grasp = GRASPS[best]
+        return WindowDecision(
+            window=self._window_index,
+            t_start_us=int(events["t"][0]),
+            t_end_us=int(events["t"][-1]),
+            n_events=len(events),
+            n_used=len(used),
+            angle_deg=None if angle is None else round(angle, 3),
+            reliable=bool(orient.reliable),
+            grasp=grasp,
+            scores=scores,
+            confidence=round(confidence, 6),
+        )
+
+    # ---- streaming ----------------------------------------------------------------------------------------
+    def _valid(self, events: np.ndarray) -> np.ndarray:
+        """Drop (and count) events outside the sensor, with a bad polarity, or going back in time."""
+        w, h = self.sensor_size
+        ok = (events["x"] >= 0) & (events["x"] < w) & (events["y"] >= 0) & (events["y"] < h)
+        ok &= (events["p"] == 0) | (events["p"] == 1)
+        t = events["t"]
+        # an event is on time when it is not older than every event accepted before it
+        running = np.maximum.accumulate(np.where(ok, t, np.iinfo(np.int64).min))
+        prev = np.concatenate(([self._last_t], np.maximum(running[:-1], self._last_t))) if len(t) else running
+        ok &= t >= prev
+        if ok.all():
+            kept = events
+        else:
+            kept = events[ok]
+            self.stats.dropped_invalid += int(len(events) - len(kept))
+        if len(kept):
+            self._last_t = max(self._last_t, int(kept["t"][-1]))
+        return kept
+
+    def feed(self, events: np.ndarray | Recording) -> list[WindowDecision]:
+        """Take the next chunk of events (any size); return the decisions of the windows it completed.
+
+        When a command issues, the hand (if any) receives ``rotate_wrist`` then ``set_grasp`` before this returns.
+        """
+        if isinstance(events, Recording):
+            events = events.events
+        if events.dtype != EVENT_DTYPE:
+            raise TypeError(f"Pipeline.feed expects EVENT_DTYPE events, got {events.dtype}")
+        self.stats.received += len(events)
+        events = self._valid(events)
+        n = self.config.n_events
+        out: list[WindowDecision] = []
+        i = 0
+        while i < len(events):
+            take = min(n - self._fill, len(events) - i)
+            if self._fill == 0 and take == n:  # a whole window inside the chunk: no copy
+                window = events[i : i + n]
+            else:
+                self._buf[self._fill : self._fill + take] = events[i : i + take]
+                self._fill += take
+                window = self._buf if self._fill == n else None
+            i += take
+            if window is not None:
+                out.append(self._process(window))
+                self._fill = 0
+        self.stats.pending = self._fill
+        return out
+
+    def _process(self, window: np.ndarray) -> WindowDecision:
+        decision = self._decide_window(window)
+        self._window_index += 1
+        self.stats.windows += 1
+        issued = self.fuser.add(decision)
+        if issued is not None:
+            self.commands.append(issued)
+            if self.hand is not None:
+                self.hand.rotate_wrist(issued.angle_deg, t_us=issued.t_us)
+                self.hand.set_grasp(issued.grasp, t_us=issued.t_us)
+        return decision
+
+    def finish(self) -> Decision:
+        """End the approach: the issued command, or why none issued. The fuser resets for the next approach;
+        the partial window stays buffered (it is counted in ``stats.pending``)."""
+        decision = self.fuser.final()
+        self.fuser.reset()
+        return decision
+
+    def run(self, chunks: Iterable[np.ndarray | Recording]) -> Iterator[WindowDecision]:
+        """Feed every chunk and yield each window's decision as it completes."""
+        for chunk in chunks:
+            yield from self.feed(chunk)

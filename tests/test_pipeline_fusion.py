@@ -1,0 +1,72 @@
+import math
+
+import numpy as np
+import pytest
+
+from dvsgrasp.pipeline import Fuser, PipelineConfig, WindowDecision, axis_mean
+
+
+def _w(k, angle, grasp="pinch", p=0.95, reliable=True):
+    scores = {"power": 0.05, "pinch": 0.05, "tripod": 0.05}
+    if grasp:
+        scores[grasp] = p
+    return WindowDecision(k, 1000 * k, 1000 * k + 999, 2000, 1900, angle if reliable else None, reliable,
+                          grasp if p >= 0.5 else None, scores if reliable else {}, p)
+
+
+def test_axis_mean_wraps_across_plus_minus_90():
+    mean, spread = axis_mean([89.0, -89.0])
+    assert abs(abs(mean) - 90.0) < 1e-6 or abs(mean + 90.0) < 1e-6
+    assert spread < 2.0
+    mean, spread = axis_mean([10.0, 20.0])
+    assert mean == pytest.approx(15.0)
+    assert -90 <= axis_mean([90.0])[0] < 90
+    assert math.isnan(axis_mean([])[0])
+
+
+def test_fuser_issues_once_when_recent_windows_agree():
+    f = Fuser(PipelineConfig(min_windows=3, fuse_windows=5))
+    assert f.add(_w(0, 30.0)) is None
+    assert f.add(_w(1, 31.0)) is None
+    d = f.add(_w(2, 29.0))
+    assert d is not None and d.issued and d.grasp == "pinch"
+    assert d.angle_deg == pytest.approx(30.0, abs=0.1)
+    assert d.windows == (0, 1, 2)
+    assert f.add(_w(3, 30.0)) is None  # one command per approach
+    assert f.final() is d
+
+
+def test_fuser_abstains_on_disagreeing_angles_and_says_why():
+    f = Fuser(PipelineConfig())
+    for k, a in enumerate([0.0, 40.0, -40.0, 10.0, 70.0]):
+        assert f.add(_w(k, a)) is None
+    d = f.final()
+    assert not d.issued and d.grasp is None and "angles disagree" in d.reason
+
+
+def test_fuser_abstains_on_low_confidence_and_unreliable_windows():
+    f = Fuser(PipelineConfig())
+    for k in range(5):
+        f.add(_w(k, 5.0, p=0.6))
+    assert "low confidence" in f.final().reason
+    f.reset()
+    for k in range(5):
+        f.add(_w(k, 5.0, reliable=False))
+    assert f.final().reason == "no window with a reliable orientation"
+    f.reset()
+    assert f.final().reason == "no complete window"
+
+
+def test_fuser_abstains_when_grasps_disagree():
+    f = Fuser(PipelineConfig())
+    for k, g in enumerate(["pinch", "power", "pinch", "power", "tripod"]):
+        f.add(_w(k, 0.0, grasp=g))
+    d = f.final()
+    assert not d.issued and "disagree on the grasp" in d.reason
+
+
+def test_config_is_checked():
+    with pytest.raises(ValueError):
+        PipelineConfig(orientation="cnn")
+    with pytest.raises(ValueError):
+        PipelineConfig(min_windows=6, fuse_windows=5)
