@@ -1,0 +1,94 @@
+"""Helpers every reader shares: error messages, truncation warnings, time-order checks."""
+
+from __future__ import annotations
+
+import os
+import warnings
+from typing import Iterator
+
+import numpy as np
+
+from ..errors import CorruptDataError, EventOrderError, FormatError, TruncatedDataWarning
+from ..events import EVENT_DTYPE, Recording
+
+__all__ = [
+    "fspath",
+    "warn_truncated",
+    "check_order",
+    "check_bounds",
+    "slice_chunks",
+    "read_prefix",
+]
+
+
+def fspath(path: "str | os.PathLike[str]") -> str:
+    return os.fspath(path)
+
+
+def read_prefix(path: str, n: int = 4096) -> bytes:
+    """The first ``n`` bytes of ``path`` (fewer when the file is shorter)."""
+    with open(path, "rb") as f:
+        return f.read(n)
+
+
+def warn_truncated(path: str, n_dropped: int, offset: int, record: str) -> None:
+    """Warn that the file ended inside a record and ``n_dropped`` trailing bytes were ignored."""
+    warnings.warn(
+        f"{path}: file ends inside a {record} at byte {offset}; the last {n_dropped} byte(s) were dropped "
+        "(every complete event before them was read)",
+        TruncatedDataWarning,
+        stacklevel=3,
+    )
+
+
+def check_order(t: np.ndarray, path: str, first_index: int = 0, previous: int | None = None) -> None:
+    """Raise :class:`EventOrderError` if ``t`` (or ``previous`` → ``t[0]``) steps backwards."""
+    if len(t) == 0:
+        return
+    if previous is not None and t[0] < previous:
+        raise EventOrderError(
+            f"{path}: timestamps go backwards at event {first_index} ({previous} -> {int(t[0])} µs)"
+        )
+    back = t[1:] < t[:-1]
+    if back.any():
+        i = int(np.argmax(back)) + 1
+        raise EventOrderError(
+            f"{path}: timestamps go backwards at event {first_index + i} ({int(t[i - 1])} -> {int(t[i])} µs)"
+        )
+
+
+def check_bounds(events: np.ndarray, width: int, height: int, path: str, first_index: int = 0) -> None:
+    """Raise :class:`CorruptDataError` naming the first event outside ``[0, width) × [0, height)``."""
+    if len(events) == 0:
+        return
+    x = events["x"]
+    y = events["y"]
+    bad = (x < 0) | (x >= width) | (y < 0) | (y >= height)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise CorruptDataError(
+            f"{path}: event {first_index + i} at (x={int(x[i])}, y={int(y[i])}) lies outside the "
+            f"{width}x{height} sensor"
+        )
+
+
+def slice_chunks(recording: Recording, chunk_events: int) -> Iterator[Recording]:
+    """Fallback chunking for formats read whole: consecutive slices of ``chunk_events`` events."""
+    ev = recording.events
+    if len(ev) == 0:
+        return
+    for start in range(0, len(ev), chunk_events):
+        yield recording.with_events(ev[start : start + chunk_events])
+
+
+def empty(n: int = 0) -> np.ndarray:
+    return np.zeros(n, dtype=EVENT_DTYPE)
+
+
+def require(cond: bool, message: str, exc: type = CorruptDataError) -> None:
+    if not cond:
+        raise exc(message)
+
+
+def format_error(path: str, message: str) -> FormatError:
+    return FormatError(f"{path}: {message}")
