@@ -46,6 +46,8 @@ _LAZY = {
     "GRASPS": "grasp",
     "TABLE_I": "grasp",
     "load_model": "grasp",
+    "grasp_input": "grasp",
+    "GraspModel": "grasp",
     # pipeline and hand
     "Pipeline": "pipeline",
     "Decision": "pipeline",

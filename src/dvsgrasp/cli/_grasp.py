@@ -1,0 +1,88 @@
+"""``dvsgrasp train`` and ``dvsgrasp export``: the grasp CNNs (torch needed only here)."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from ..errors import DvsGraspError
+
+
+def _need_torch() -> None:
+    try:
+        import torch  # noqa: F401
+    except ImportError:
+        raise DvsGraspError("training and export need torch: pip install 'dvsgrasp[train]'") from None
+
+
+def _train(args: argparse.Namespace) -> int:
+    _need_torch()
+    from ..grasp._train import train_model
+
+    t0 = time.perf_counter()
+    meta = train_model(
+        args.dataset_dir,
+        args.out,
+        seed=args.seed,
+        orientation=args.orientation,
+        protocol=args.protocol,
+        cache_dir=args.cache,
+        progress=not args.quiet,
+    )
+    total = time.perf_counter() - t0
+    tr, sp = meta["training"], meta["split"]
+    print(
+        f"trained 3 heads on {sp['n_train']} windows of {len(sp['train_classes'])} classes "
+        f"({tr['epochs']} epochs, {tr['train_seconds']:.0f} s training, {total:.0f} s in all) -> {args.out}"
+    )
+    print(f"held out: {sp['n_test_seen']} seen windows ({sp['protocol']} protocol), {sp['n_test_unseen']} unseen windows")
+    return 0
+
+
+def _export(args: argparse.Namespace) -> int:
+    _need_torch()
+    from ..grasp._train import export_model
+
+    path = export_model(args.model_dir, args.onnx)
+    print(f"wrote {path}")
+    return 0
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "train",
+        help="train the three grasp CNNs on a benchmark",
+        description=(
+            "Train the power, pinch and tripod CNNs (one-vs-all) on the seen classes of a benchmark "
+            "directory and write a model directory (weights.pt, model.onnx, knn.npz, metadata.json). "
+            "The per-window inputs are cached in DATASET_DIR/cache."
+        ),
+    )
+    p.add_argument("dataset_dir", type=Path, metavar="DATASET_DIR", help="benchmark directory with manifest.jsonl")
+    p.add_argument("--out", type=Path, required=True, metavar="MODEL_DIR", help="model directory to write")
+    p.add_argument("--seed", type=int, default=0, help="training seed (default 0)")
+    p.add_argument(
+        "--orientation",
+        choices=("prst", "pca", "truth"),
+        default="prst",
+        help="back-rotation angle of each window: PRST+NDIST estimate (default, the paper's), PCA, or ground truth",
+    )
+    p.add_argument(
+        "--protocol",
+        choices=("instance", "pose", "few"),
+        default="instance",
+        help="seen test split: one held-out instance per class (default), the back pose, or all but one instance",
+    )
+    p.add_argument("--cache", type=Path, default=None, metavar="DIR", help="input cache folder (default DATASET_DIR/cache)")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.set_defaults(func=_train)
+
+    e = subparsers.add_parser(
+        "export",
+        help="export a model directory's grasp CNNs to ONNX",
+        description="Export the torch weights of a model directory to an ONNX file (input (n,1,64,64) -> probabilities (n,3)).",
+    )
+    e.add_argument("model_dir", type=Path, metavar="MODEL_DIR")
+    e.add_argument("--onnx", type=Path, required=True, metavar="PATH", help="ONNX file to write")
+    e.set_defaults(func=_export)

@@ -1,0 +1,276 @@
+"""The grasp data of a benchmark directory: every window's back-rotated input, cached in one .npz.
+
+A benchmark directory (written by ``dvsgrasp synth``) holds AEDAT files and ``manifest.jsonl``, one
+JSON object per recording with ``file`` (relative path), ``class``, ``instance``, ``pose``,
+``rotation_deg``, ``axis_deg`` (ground truth), ``grasps`` and ``split`` (seen / unseen).
+
+Each recording is cut into windows of 2000 events (window k = events [2000k, 2000(k+1)), the last
+incomplete window dropped); each window's orientation is estimated (PRST+NDIST by default, as the
+paper: its inputs are "back-rotated data based on orientations estimated from our algorithm") and
+turned into a :func:`grasp_input`. Orientation is the slow step, so the result is cached in
+``<cache_dir>/grasp_inputs_<key>.npz``; the key hashes the manifest, the parameters and the source
+code of the orientation, ROI and input stages, so a change to any of them rebuilds the cache.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from ..errors import CorruptDataError, DvsGraspError, FormatError
+from ._input import INPUT_SIZE, grasp_input
+from ._taxonomy import TABLE_I, UNSEEN_CLASSES, grasp_targets
+
+__all__ = ["GraspData", "read_manifest", "manifest_sha256", "load_grasp_data", "ORIENTATIONS"]
+
+#: How the back-rotation angle of each window is obtained: an estimator of the package, or the truth.
+ORIENTATIONS = ("prst", "pca", "truth")
+
+_REQUIRED = ("file", "class", "instance", "pose", "axis_deg")
+
+
+def manifest_sha256(dataset_dir: str | Path) -> str:
+    """SHA-256 (hex) of ``manifest.jsonl``'s bytes."""
+    return hashlib.sha256((Path(dataset_dir) / "manifest.jsonl").read_bytes()).hexdigest()
+
+
+def read_manifest(dataset_dir: str | Path) -> list[dict[str, Any]]:
+    """The recordings of a benchmark directory, one dict per ``manifest.jsonl`` line.
+
+    Raises
+    ------
+    FileNotFoundError
+        ``manifest.jsonl`` is missing (the benchmark is not built, or not finished: it is written last).
+    CorruptDataError
+        A line is not JSON, lacks a required field, or names a class that is not in Table I.
+    """
+    path = Path(dataset_dir) / "manifest.jsonl"
+    rows = []
+    with open(path) as f:
+        for i, line in enumerate(f, 1):
+            if not line.strip():
+                continue
+            try:
+                row = json.loads(line)
+            except json.JSONDecodeError as exc:
+                raise CorruptDataError(f"{path}: line {i} is not JSON ({exc.msg})") from None
+            missing = [k for k in _REQUIRED if k not in row]
+            if missing:
+                raise CorruptDataError(f"{path}: line {i} lacks {', '.join(missing)}")
+            if row["class"] not in TABLE_I:
+                raise CorruptDataError(f"{path}: line {i}: class {row['class']!r} is not in Table I")
+            if "grasps" in row and frozenset(row["grasps"]) != TABLE_I[row["class"]]:
+                raise CorruptDataError(
+                    f"{path}: line {i}: grasps {row['grasps']} disagree with Table I for {row['class']!r}"
+                )
+            rows.append(row)
+    if not rows:
+        raise CorruptDataError(f"{path}: no recordings listed")
+    return rows
+
+
+@dataclass
+class GraspData:
+    """Every window of a benchmark as grasp inputs, with what each window is.
+
+    All arrays have one entry per window. ``inputs`` is ``(n, 64, 64)`` float32; ``classes``,
+    ``poses`` str; ``instances``, ``recordings`` (manifest line index), ``windows`` (index within the
+    recording) int; ``angle_deg`` the estimated orientation used for back-rotation, ``axis_deg`` the
+    ground truth.
+    """
+
+    inputs: np.ndarray
+    classes: np.ndarray
+    instances: np.ndarray
+    poses: np.ndarray
+    recordings: np.ndarray
+    windows: np.ndarray
+    angle_deg: np.ndarray
+    axis_deg: np.ndarray
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return len(self.classes)
+
+    @property
+    def targets(self) -> np.ndarray:
+        """The assigned grasp sets, ``(n, 3)`` bool."""
+        return grasp_targets(self.classes)
+
+    @property
+    def unseen(self) -> np.ndarray:
+        """Windows of the five unseen classes, ``(n,)`` bool."""
+        return np.isin(self.classes, UNSEEN_CLASSES)
+
+    def subset(self, mask: np.ndarray) -> "GraspData":
+        """The windows where ``mask`` (bool or indices) selects."""
+        return GraspData(
+            self.inputs[mask],
+            self.classes[mask],
+            self.instances[mask],
+            self.poses[mask],
+            self.recordings[mask],
+            self.windows[mask],
+            self.angle_deg[mask],
+            self.axis_deg[mask],
+            dict(self.meta),
+        )
+
+
+def _source_hash() -> str:
+    """Hash of the code that decides the inputs (orientation, ROI, windows, this input stage)."""
+    here = Path(__file__).resolve().parent
+    pkg = here.parent
+    paths = sorted(
+        [here / "_input.py", here / "_dataset.py"]
+        + [p for p in (pkg / "orientation").glob("*.py")]
+        + [p for p in (pkg / "roi.py", pkg / "windows.py") if p.exists()]
+    )
+    h = hashlib.sha256()
+    for p in paths:
+        h.update(p.name.encode())
+        h.update(p.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def _orientation_fn(orientation: str) -> Callable[[np.ndarray, tuple[int, int], float], float]:
+    if orientation == "truth":
+        return lambda events, sensor, truth: truth
+    if orientation not in ORIENTATIONS:
+        raise ValueError(f"orientation must be one of {ORIENTATIONS}, got {orientation!r}")
+    from ..orientation import estimate_orientation
+
+    def estimate(events: np.ndarray, sensor: tuple[int, int], truth: float) -> float:
+        return float(estimate_orientation(events, sensor, method=orientation).angle_deg)
+
+    return estimate
+
+
+def _build(
+    dataset_dir: Path,
+    rows: Sequence[dict[str, Any]],
+    orientation: str,
+    window: int,
+    size: int,
+    progress: bool,
+) -> dict[str, np.ndarray]:
+    from tqdm.auto import tqdm
+
+    from ..io import read_events
+
+    angle_of = _orientation_fn(orientation)
+    cols: dict[str, list[Any]] = {k: [] for k in ("inputs", "classes", "instances", "poses", "recordings", "windows", "angle_deg", "axis_deg")}
+    for r, row in enumerate(tqdm(rows, desc=f"grasp inputs ({orientation})", unit="rec", disable=not progress)):
+        rec = read_events(dataset_dir / row["file"])
+        ev = rec.events
+        sensor = rec.sensor_size
+        for k in range(len(ev) // window):
+            w = ev[k * window : (k + 1) * window]
+            angle = angle_of(w, sensor, float(row["axis_deg"]))
+            cols["inputs"].append(grasp_input(w, angle, sensor_size=sensor, size=size).astype(np.float16))
+            cols["classes"].append(row["class"])
+            cols["instances"].append(int(row["instance"]))
+            cols["poses"].append(str(row["pose"]))
+            cols["recordings"].append(r)
+            cols["windows"].append(k)
+            cols["angle_deg"].append(angle)
+            cols["axis_deg"].append(float(row["axis_deg"]))
+    if not cols["classes"]:
+        raise DvsGraspError(f"{dataset_dir}: no recording holds a full window of {window} events")
+    return {
+        "inputs": np.stack(cols["inputs"]),
+        "classes": np.array(cols["classes"]),
+        "instances": np.array(cols["instances"], dtype=np.int64),
+        "poses": np.array(cols["poses"]),
+        "recordings": np.array(cols["recordings"], dtype=np.int64),
+        "windows": np.array(cols["windows"], dtype=np.int64),
+        "angle_deg": np.array(cols["angle_deg"], dtype=np.float64),
+        "axis_deg": np.array(cols["axis_deg"], dtype=np.float64),
+    }
+
+
+def load_grasp_data(
+    dataset_dir: str | Path,
+    orientation: str = "prst",
+    window: int = 2000,
+    size: int = INPUT_SIZE,
+    cache_dir: str | Path | None = None,
+    progress: bool = True,
+) -> GraspData:
+    """Every window of the benchmark in ``dataset_dir`` as grasp inputs (built once, then read from the cache).
+
+    Parameters
+    ----------
+    dataset_dir : str or Path
+        A benchmark directory with ``manifest.jsonl``.
+    orientation : {"prst", "pca", "truth"}
+        Back-rotation angle: the PRST+NDIST estimate (the paper's), the PCA estimate, or the manifest's
+        ground-truth ``axis_deg`` (for studies only).
+    window : int
+        Events per window (2000 as in the paper).
+    size : int
+        Input side (64).
+    cache_dir : str, Path or None
+        Where the .npz cache lives (default ``<dataset_dir>/cache``); ``False``-y strings are not accepted.
+    progress : bool
+        Show a tqdm bar while building.
+
+    Raises
+    ------
+    FileNotFoundError
+        The manifest or a recording is missing.
+    CorruptDataError, FormatError
+        The manifest or a recording is malformed.
+    """
+    dataset_dir = Path(dataset_dir)
+    rows = read_manifest(dataset_dir)
+    digest = manifest_sha256(dataset_dir)
+    params = {"orientation": orientation, "window": int(window), "size": int(size), "roi_fraction": 0.98}
+    key_src = json.dumps({"manifest": digest, "params": params, "code": _source_hash()}, sort_keys=True)
+    key = hashlib.sha256(key_src.encode()).hexdigest()[:16]
+    cache_dir = Path(cache_dir) if cache_dir is not None else dataset_dir / "cache"
+    cache = cache_dir / f"grasp_inputs_{key}.npz"
+    arrays: dict[str, np.ndarray] | None = None
+    if cache.is_file():
+        try:
+            with np.load(cache, allow_pickle=False) as z:
+                arrays = {k: z[k] for k in z.files}
+        except (OSError, ValueError, KeyError):
+            arrays = None  # a damaged cache is rebuilt
+    if arrays is None:
+        arrays = _build(dataset_dir, rows, orientation, window, size, progress)
+        cache_dir.mkdir(parents=True, exist_ok=True)
+        tmp = cache.with_suffix(".tmp.npz")
+        np.savez_compressed(tmp, **arrays)
+        tmp.replace(cache)
+    dataset_meta: dict[str, Any] = {}
+    info = dataset_dir / "dataset.json"
+    if info.is_file():
+        try:
+            dataset_meta = json.loads(info.read_text())
+        except (OSError, json.JSONDecodeError):
+            raise FormatError(f"{info}: not JSON") from None
+    meta = {
+        "dataset_dir": str(dataset_dir),
+        "manifest_sha256": digest,
+        "n_recordings": len(rows),
+        "dataset_seed": dataset_meta.get("seed", rows[0].get("seed")),
+        "cache": str(cache),
+        **params,
+    }
+    return GraspData(
+        arrays["inputs"].astype(np.float32),
+        arrays["classes"].astype(str),
+        arrays["instances"],
+        arrays["poses"].astype(str),
+        arrays["recordings"],
+        arrays["windows"],
+        arrays["angle_deg"],
+        arrays["axis_deg"],
+        meta,
+    )

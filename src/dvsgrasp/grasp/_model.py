@@ -1,0 +1,173 @@
+"""The three grasp CNNs (power, pinch, tripod) as one torch module — needed only to train and export.
+
+torch is imported inside the functions here, never at module import, so ``import dvsgrasp.grasp``
+and the run-time (:mod:`dvsgrasp.grasp._onnx`) work without it.
+
+Architecture
+------------
+Each head is a small binary CNN on the 64 × 64 back-rotated frame::
+
+    conv 5×5 /2 (c1) → ReLU → max-pool 2 → conv 3×3 (c2) → ReLU → max-pool 2
+    → conv 3×3 (c3) → ReLU → max-pool 2 → dense (4·4·c3 → hidden) → ReLU → dropout → dense (→ 1) → logit
+
+The three heads run side by side in one graph as *grouped* convolutions (``groups=3``): the weights
+are block-diagonal, so no parameter, activation or gradient is shared — they are three independent
+one-versus-all classifiers exactly as in the paper, batched so one ONNX call scores all three.
+The first convolution reads the same single input channel into three disjoint filter banks.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+from ._taxonomy import GRASPS
+
+__all__ = ["DEFAULT_ARCH", "build_network", "network_from_state", "onnx_graph", "export_onnx"]
+
+#: Channel widths of one head (c1, c2, c3) and its hidden dense width.
+DEFAULT_ARCH: Mapping[str, Any] = {"channels": (8, 16, 16), "hidden": 32, "dropout": 0.3, "size": 64}
+
+
+def build_network(channels: tuple[int, int, int] = (8, 16, 16), hidden: int = 32, dropout: float = 0.3, size: int = 64):
+    """A fresh (randomly initialised, torch-seeded) three-head grasp network.
+
+    Parameters
+    ----------
+    channels : (int, int, int)
+        Convolution widths of *one* head.
+    hidden : int
+        Width of one head's hidden dense layer.
+    dropout : float
+        Dropout before each head's output layer (training only).
+    size : int
+        Input side; must be divisible by 16.
+
+    Returns
+    -------
+    torch.nn.Module
+        ``forward(x)`` takes ``(n, 1, size, size)`` float32 and returns ``(n, 3)`` logits, columns in
+        :data:`~dvsgrasp.grasp.GRASPS` order; ``.probabilities(x)`` applies the sigmoid.
+
+    Raises
+    ------
+    ValueError
+        ``size`` is not a positive multiple of 16.
+    """
+    import torch
+    from torch import nn
+
+    if size <= 0 or size % 16:
+        raise ValueError(f"input size must be a positive multiple of 16, got {size}")
+    h = len(GRASPS)
+    c1, c2, c3 = (int(c) for c in channels)
+    final = size // 16
+
+    class GraspNet(nn.Module):
+        def __init__(self) -> None:
+            super().__init__()
+            self.features = nn.Sequential(
+                nn.Conv2d(1, h * c1, 5, stride=2, padding=2),
+                nn.ReLU(),
+                nn.MaxPool2d(2),
+                nn.Conv2d(h * c1, h * c2, 3, padding=1, groups=h),
+                nn.ReLU(),
+                nn.MaxPool2d(2),
+                nn.Conv2d(h * c2, h * c3, 3, padding=1, groups=h),
+                nn.ReLU(),
+                nn.MaxPool2d(2),
+            )
+            # Dense layers as grouped convolutions: a final×final kernel over the final×final map is a
+            # dense layer per head; 1×1 grouped is the per-head output unit.
+            self.classifier = nn.Sequential(
+                nn.Conv2d(h * c3, h * hidden, final, groups=h),
+                nn.ReLU(),
+                nn.Dropout(dropout),
+                nn.Conv2d(h * hidden, h, 1, groups=h),
+            )
+
+        def forward(self, x: torch.Tensor) -> torch.Tensor:
+            return self.classifier(self.features(x)).flatten(1)
+
+        def probabilities(self, x: torch.Tensor) -> torch.Tensor:
+            return torch.sigmoid(self.forward(x))
+
+    return GraspNet()
+
+
+def network_from_state(state: Mapping[str, Any], arch: Mapping[str, Any]):
+    """Rebuild a network from ``arch`` (as in :data:`DEFAULT_ARCH`) and load ``state`` (a ``state_dict``)."""
+    net = build_network(tuple(arch["channels"]), int(arch["hidden"]), float(arch["dropout"]), int(arch["size"]))
+    net.load_state_dict(state)
+    net.eval()
+    return net
+
+
+def onnx_graph(state: Mapping[str, Any], size: int = 64, opset: int = 17):
+    """The network of ``state`` (a ``state_dict`` of :func:`build_network`) as an ONNX model, sigmoid included.
+
+    Built node by node with :mod:`onnx.helper` from the weights (numpy), not through torch's exporter:
+    the graph is six standard operators (Conv, Relu, MaxPool, Flatten, Sigmoid) that any onnxruntime
+    runs, and the export does not depend on which torch exporter a given torch version ships.
+    Input ``input`` (n, 1, size, size) float32 → output ``probabilities`` (n, 3).
+    """
+    import onnx
+    from onnx import TensorProto, helper, numpy_helper
+
+    import numpy as np
+
+    def arr(key: str) -> np.ndarray:
+        v = state[key]
+        v = v.detach().cpu().numpy() if hasattr(v, "detach") else np.asarray(v)
+        return np.ascontiguousarray(v, dtype=np.float32)
+
+    h = len(GRASPS)
+    inits = []
+    nodes = []
+    convs = [  # (state prefix, stride, pad, group, relu, pool)
+        ("features.0", 2, 2, 1, True, True),
+        ("features.3", 1, 1, h, True, True),
+        ("features.6", 1, 1, h, True, True),
+        ("classifier.0", 1, 0, h, True, False),
+        ("classifier.3", 1, 0, h, False, False),
+    ]
+    x = "input"
+    for i, (key, stride, pad, group, relu, pool) in enumerate(convs):
+        w, b = arr(f"{key}.weight"), arr(f"{key}.bias")
+        inits += [numpy_helper.from_array(w, f"{key}.weight"), numpy_helper.from_array(b, f"{key}.bias")]
+        y = f"conv{i}"
+        nodes.append(
+            helper.make_node(
+                "Conv", [x, f"{key}.weight", f"{key}.bias"], [y], kernel_shape=list(w.shape[2:]),
+                strides=[stride, stride], pads=[pad] * 4, group=group,
+            )
+        )
+        x = y
+        if relu:
+            nodes.append(helper.make_node("Relu", [x], [f"relu{i}"]))
+            x = f"relu{i}"
+        if pool:
+            nodes.append(helper.make_node("MaxPool", [x], [f"pool{i}"], kernel_shape=[2, 2], strides=[2, 2]))
+            x = f"pool{i}"
+    nodes.append(helper.make_node("Flatten", [x], ["logits"], axis=1))
+    nodes.append(helper.make_node("Sigmoid", ["logits"], ["probabilities"]))
+    graph = helper.make_graph(
+        nodes,
+        "dvsgrasp_cnn3",
+        [helper.make_tensor_value_info("input", TensorProto.FLOAT, ["n", 1, size, size])],
+        [helper.make_tensor_value_info("probabilities", TensorProto.FLOAT, ["n", h])],
+        initializer=inits,
+    )
+    model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", opset)], producer_name="dvsgrasp")
+    model.doc_string = "three one-vs-all grasp heads (power, pinch, tripod) as grouped convolutions"
+    onnx.checker.check_model(model)
+    return model
+
+
+def export_onnx(net, path: str, size: int = 64) -> None:
+    """Write ``net`` as an ONNX file: input ``input`` (n, 1, size, size) float32 → ``probabilities`` (n, 3).
+
+    The sigmoid is part of the graph, so the run-time needs nothing but onnxruntime.
+    """
+    import onnx
+
+    onnx.save(onnx_graph(net.state_dict(), size), str(path))

@@ -1,0 +1,162 @@
+"""The torch-free run-time: load a model directory and score windows through onnxruntime.
+
+A model directory holds::
+
+    metadata.json   what it is (grasps, thresholds, input parameters, training data, split, version)
+    model.onnx      the three heads in one graph: input (n, 1, 64, 64) → probabilities (n, 3)
+    knn.npz         the k-NN baseline's reference windows (uint8-quantised frames + grasp sets)
+    weights.pt      the torch weights (training and the parity test only; optional at run time)
+"""
+
+from __future__ import annotations
+
+import json
+from importlib import resources
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from ..errors import ModelError
+from ._base import GraspModel, as_input_batch
+from ._knn import KnnGraspModel
+from ._taxonomy import GRASPS
+
+__all__ = ["OnnxGraspModel", "load_model", "default_model_dir", "read_metadata", "MODEL_FORMAT"]
+
+#: The ``format`` value every metadata.json carries.
+MODEL_FORMAT = "dvsgrasp-grasp-model/1"
+
+
+def default_model_dir() -> Path:
+    """The model shipped inside the package (``dvsgrasp/models/default``)."""
+    return Path(str(resources.files("dvsgrasp") / "models" / "default"))
+
+
+def read_metadata(model_dir: str | Path) -> dict[str, Any]:
+    """Read and check ``model_dir/metadata.json``.
+
+    Raises
+    ------
+    ModelError
+        The directory or file is missing, not JSON, or lacks the fields a model needs.
+    """
+    model_dir = Path(model_dir)
+    meta_path = model_dir / "metadata.json"
+    if not model_dir.is_dir():
+        raise ModelError(f"{model_dir}: no such model directory")
+    if not meta_path.is_file():
+        raise ModelError(f"{meta_path}: missing (a model directory needs metadata.json; train one with `dvsgrasp train`)")
+    try:
+        meta = json.loads(meta_path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ModelError(f"{meta_path}: unreadable ({exc})") from None
+    if not isinstance(meta, dict) or meta.get("format") != MODEL_FORMAT:
+        raise ModelError(f"{meta_path}: not a dvsgrasp grasp model (expected format {MODEL_FORMAT!r})")
+    if tuple(meta.get("grasps", ())) != GRASPS:
+        raise ModelError(f"{meta_path}: grasps are {meta.get('grasps')}, expected {list(GRASPS)}")
+    th = meta.get("thresholds")
+    if not isinstance(th, dict) or set(th) != set(GRASPS) or not all(isinstance(th[g], (int, float)) for g in GRASPS):
+        raise ModelError(f"{meta_path}: 'thresholds' must map each of {list(GRASPS)} to a number")
+    size = meta.get("input", {}).get("size")
+    if not isinstance(size, int) or size < 2:
+        raise ModelError(f"{meta_path}: 'input.size' must be an integer ≥ 2")
+    return meta
+
+
+class OnnxGraspModel(GraspModel):
+    """The three grasp CNNs run by onnxruntime on one thread (lowest latency for one window).
+
+    Use :func:`load_model` rather than building one directly.
+    """
+
+    name = "CNN3"
+
+    def __init__(self, onnx_path: str | Path, metadata: Mapping[str, Any], threads: int = 1) -> None:
+        import onnxruntime as ort
+
+        th = metadata["thresholds"]
+        super().__init__([th[g] for g in GRASPS], metadata, input_size=int(metadata["input"]["size"]))
+        opts = ort.SessionOptions()
+        opts.intra_op_num_threads = int(threads)
+        opts.inter_op_num_threads = 1
+        opts.execution_mode = ort.ExecutionMode.ORT_SEQUENTIAL
+        opts.log_severity_level = 3
+        try:
+            self._session = ort.InferenceSession(str(onnx_path), opts, providers=["CPUExecutionProvider"])
+        except Exception as exc:  # onnxruntime raises its own (non-exported) exception types
+            raise ModelError(f"{onnx_path}: onnxruntime cannot load it ({str(exc).splitlines()[0]})") from None
+        ins, outs = self._session.get_inputs(), self._session.get_outputs()
+        if len(ins) != 1 or len(outs) != 1 or list(ins[0].shape[1:]) != [1, self.input_size, self.input_size]:
+            raise ModelError(
+                f"{onnx_path}: expected one input (n, 1, {self.input_size}, {self.input_size}) and one output, "
+                f"got inputs {[i.shape for i in ins]}"
+            )
+        self._in = ins[0].name
+        self._out = outs[0].name
+        self.path = Path(onnx_path)
+
+    def predict(self, inputs: Any) -> np.ndarray:
+        """Probabilities ``(n, 3)`` float32, columns power, pinch, tripod, for ``(n, 64, 64)`` inputs."""
+        x = as_input_batch(inputs, self.input_size)
+        if len(x) == 0:
+            return np.zeros((0, len(GRASPS)), dtype=np.float32)
+        (p,) = self._session.run([self._out], {self._in: x[:, None]})
+        return np.asarray(p, dtype=np.float32).reshape(len(x), len(GRASPS))
+
+
+def _load_knn(model_dir: Path, meta: Mapping[str, Any], k: int | None) -> KnnGraspModel:
+    path = model_dir / meta.get("files", {}).get("knn", "knn.npz")
+    if not path.is_file():
+        raise ModelError(f"{path}: missing (this model directory has no k-NN reference set)")
+    try:
+        with np.load(path) as z:
+            frames = z["frames"]
+            targets = z["targets"]
+            scale = float(z["scale"]) if "scale" in z else 1.0
+    except (OSError, KeyError, ValueError) as exc:
+        raise ModelError(f"{path}: unreadable k-NN reference set ({exc})") from None
+    kk = int(k if k is not None else meta.get("knn", {}).get("k", 2))
+    try:
+        return KnnGraspModel(frames.astype(np.float32) / scale, targets, kk, metadata=meta)
+    except ValueError as exc:
+        raise ModelError(f"{path}: inconsistent k-NN reference set ({exc})") from None
+
+
+def load_model(path: str | Path | None = None, classifier: str = "cnn", k: int | None = None, threads: int = 1) -> GraspModel:
+    """Load a grasp model directory (``None``: the default model shipped with the package).
+
+    Parameters
+    ----------
+    path : str, Path or None
+        A directory written by ``dvsgrasp train``.
+    classifier : {"cnn", "knn"}
+        The three CNNs (through onnxruntime, no torch needed) or the k-NN baseline on the directory's
+        reference windows.
+    k : int, optional
+        Neighbours for ``classifier="knn"`` (default: the metadata's, 2).
+    threads : int
+        onnxruntime intra-op threads (1 = lowest latency per window).
+
+    Returns
+    -------
+    GraspModel
+        ``.predict(inputs) -> (n, 3)`` float32 scores in :data:`GRASPS` order, ``.thresholds``, ``.metadata``.
+
+    Raises
+    ------
+    ModelError
+        The directory is missing, unreadable or inconsistent (one-line message naming the file).
+    ValueError
+        ``classifier`` is not "cnn" or "knn".
+    """
+    model_dir = default_model_dir() if path is None else Path(path)
+    meta = read_metadata(model_dir)
+    if classifier == "knn":
+        return _load_knn(model_dir, meta, k)
+    if classifier != "cnn":
+        raise ValueError(f"classifier must be 'cnn' or 'knn', got {classifier!r}")
+    onnx_path = model_dir / meta.get("files", {}).get("onnx", "model.onnx")
+    if not onnx_path.is_file():
+        raise ModelError(f"{onnx_path}: missing (export it with `dvsgrasp export {model_dir} --onnx {onnx_path}`)")
+    return OnnxGraspModel(onnx_path, meta, threads=threads)

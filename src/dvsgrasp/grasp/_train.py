@@ -1,0 +1,317 @@
+"""Training the three grasp CNNs (needs torch) and writing a model directory.
+
+Protocol (paper Sec. III): train on the 15 seen classes only. The seen test column holds recordings
+that training never saw — by default one whole *instance* of every seen class (its highest instance
+number, both poses); the unseen column is fork, pan, comb, table_tennis_bat and spoon. Two further
+protocols check generalisation beyond the simulator's own shapes: ``"pose"`` (train on the front pose,
+test on the back) and ``"few"`` (train on one instance per class, test on all the others).
+
+Each head is trained one-versus-all with a class-balanced binary cross-entropy (``pos_weight`` =
+negatives / positives of that head), so 0.5 is each head's natural threshold. Augmentation: mirror
+left-right and up-down (the grasp of a mirrored object is the same one; the estimated axis is an
+axis, so up and down are interchangeable) and a small random rotation (the orientation estimate is
+off by a few degrees at run time).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+from typing import Any, Callable, Mapping
+
+import numpy as np
+
+from .._version import __version__
+from ..errors import DvsGraspError, ModelError
+from ._dataset import GraspData, load_grasp_data
+from ._model import DEFAULT_ARCH, build_network, export_onnx, network_from_state
+from ._onnx import MODEL_FORMAT, read_metadata
+from ._taxonomy import GRASPS, SEEN_CLASSES, UNSEEN_CLASSES, grasp_targets
+
+__all__ = ["PROTOCOLS", "split_windows", "train_network", "train_model", "export_model", "load_network", "DEFAULT_TRAINING"]
+
+#: The train / test splits of the seen classes (see the module docstring).
+PROTOCOLS = ("instance", "pose", "few")
+
+#: Training parameters of the shipped model.
+DEFAULT_TRAINING: Mapping[str, Any] = {
+    "batch_size": 64,
+    "lr": 2e-3,
+    "weight_decay": 1e-4,
+    "sample_budget": 160_000,  # windows drawn in total (epochs = budget / training windows, 2..40)
+    "min_epochs": 2,
+    "max_epochs": 40,
+    "jitter_deg": 6.0,
+    "flip": True,
+    "knn_reference_per_class": 120,
+    "knn_k": 2,
+}
+
+
+def split_windows(data: GraspData, protocol: str = "instance") -> dict[str, np.ndarray]:
+    """Boolean masks ``train``, ``test_seen``, ``test_unseen`` over ``data``'s windows.
+
+    Raises
+    ------
+    ValueError
+        Unknown ``protocol``.
+    DvsGraspError
+        The data leaves a split empty (e.g. a seen class with a single instance under ``"instance"``).
+    """
+    if protocol not in PROTOCOLS:
+        raise ValueError(f"protocol must be one of {PROTOCOLS}, got {protocol!r}")
+    unseen = np.isin(data.classes, UNSEEN_CLASSES)
+    seen = np.isin(data.classes, SEEN_CLASSES)
+    train = np.zeros(len(data), dtype=bool)
+    test = np.zeros(len(data), dtype=bool)
+    for c in np.unique(data.classes[seen]):
+        m = data.classes == c
+        inst = np.unique(data.instances[m])
+        if protocol == "instance":
+            held = data.instances == inst.max()
+            if len(inst) < 2:
+                raise DvsGraspError(f"class {c!r} has one instance: the 'instance' protocol needs two or more")
+        elif protocol == "few":
+            held = data.instances != inst.min()
+            if len(inst) < 2:
+                raise DvsGraspError(f"class {c!r} has one instance: the 'few' protocol needs two or more")
+        else:
+            poses = sorted(np.unique(data.poses[m]))
+            if len(poses) < 2:
+                raise DvsGraspError(f"class {c!r} has one pose: the 'pose' protocol needs two")
+            first = "front" if "front" in poses else poses[0]
+            held = data.poses != first
+        train |= m & ~held
+        test |= m & held
+    if not train.any() or not test.any():
+        raise DvsGraspError("the split leaves no training or no seen test windows")
+    return {"train": train, "test_seen": test, "test_unseen": unseen}
+
+
+def _augment(x, rng_t, jitter_deg: float, flip: bool):
+    """Random mirror (left-right, up-down) and rotation by up to ±jitter_deg of a (b, 1, s, s) batch."""
+    import torch
+    import torch.nn.functional as F
+
+    b = x.shape[0]
+    ang = (torch.rand(b, generator=rng_t) * 2 - 1) * math.radians(jitter_deg)
+    sx = torch.ones(b)
+    sy = torch.ones(b)
+    if flip:
+        sx = torch.where(torch.rand(b, generator=rng_t) < 0.5, -1.0, 1.0)
+        sy = torch.where(torch.rand(b, generator=rng_t) < 0.5, -1.0, 1.0)
+    cos, sin = torch.cos(ang), torch.sin(ang)
+    theta = torch.zeros(b, 2, 3)
+    theta[:, 0, 0] = cos * sx
+    theta[:, 0, 1] = -sin * sy
+    theta[:, 1, 0] = sin * sx
+    theta[:, 1, 1] = cos * sy
+    grid = F.affine_grid(theta, list(x.shape), align_corners=False)
+    return F.grid_sample(x, grid, mode="bilinear", padding_mode="zeros", align_corners=False)
+
+
+def train_network(
+    inputs: np.ndarray,
+    targets: np.ndarray,
+    seed: int = 0,
+    arch: Mapping[str, Any] = DEFAULT_ARCH,
+    params: Mapping[str, Any] = DEFAULT_TRAINING,
+    progress: bool = True,
+    log: Callable[[str], None] | None = None,
+):
+    """Train the three heads on ``inputs`` ``(n, s, s)`` with targets ``(n, 3)`` bool; returns ``(net, history)``.
+
+    Seeded: the same inputs, seed and torch build give the same weights (single-process CPU).
+    ``history`` holds the mean training loss per epoch and the epochs and seconds taken.
+    """
+    import torch
+    from tqdm.auto import tqdm
+
+    x_all = np.ascontiguousarray(inputs, dtype=np.float32)
+    y_all = np.asarray(targets, dtype=np.float32)
+    n = len(x_all)
+    if n == 0 or y_all.shape != (n, len(GRASPS)):
+        raise ValueError(f"need (n, s, s) inputs and (n, 3) targets, got {x_all.shape} and {y_all.shape}")
+    p = {**DEFAULT_TRAINING, **params}
+    torch.manual_seed(seed)
+    rng = np.random.default_rng(seed)
+    gen = torch.Generator().manual_seed(seed)
+    net = build_network(tuple(arch["channels"]), int(arch["hidden"]), float(arch["dropout"]), int(arch["size"]))
+    pos = y_all.sum(0)
+    neg = n - pos
+    # A head whose targets are all one value still trains (weight 1) — it just learns the constant.
+    pos_weight = torch.tensor(np.where(pos > 0, neg / np.maximum(pos, 1), 1.0), dtype=torch.float32)
+    bs = int(p["batch_size"])
+    epochs = int(np.clip(math.ceil(p["sample_budget"] / n), p["min_epochs"], p["max_epochs"]))
+    steps_per_epoch = math.ceil(n / bs)
+    total = epochs * steps_per_epoch
+    opt = torch.optim.AdamW(net.parameters(), lr=float(p["lr"]), weight_decay=float(p["weight_decay"]))
+    sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=float(p["lr"]), total_steps=total, pct_start=0.15)
+    loss_fn = torch.nn.BCEWithLogitsLoss(pos_weight=pos_weight)
+    x_t = torch.from_numpy(x_all[:, None])
+    y_t = torch.from_numpy(y_all)
+    history: dict[str, Any] = {"loss": [], "epochs": epochs, "steps": total}
+    t0 = time.perf_counter()
+    bar = tqdm(total=total, desc="train grasp CNNs", unit="step", disable=not progress)
+    net.train()
+    for epoch in range(epochs):
+        order = torch.from_numpy(rng.permutation(n))
+        run = 0.0
+        for s in range(steps_per_epoch):
+            idx = order[s * bs : (s + 1) * bs]
+            xb = _augment(x_t[idx], gen, float(p["jitter_deg"]), bool(p["flip"]))
+            loss = loss_fn(net(xb), y_t[idx])
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            opt.step()
+            sched.step()
+            run += loss.item() * len(idx)
+            bar.update(1)
+        history["loss"].append(round(run / n, 5))
+        bar.set_postfix(epoch=epoch + 1, loss=f"{run / n:.4f}")
+        if log is not None:
+            log(f"epoch {epoch + 1}/{epochs}: loss {run / n:.4f}")
+    bar.close()
+    net.eval()
+    history["seconds"] = round(time.perf_counter() - t0, 2)
+    return net, history
+
+
+def torch_probabilities(net, inputs: np.ndarray, batch: int = 512) -> np.ndarray:
+    """The torch path's probabilities ``(n, 3)`` float32 (for parity checks and evaluation without ONNX)."""
+    import torch
+
+    x = np.ascontiguousarray(inputs, dtype=np.float32)
+    out = []
+    with torch.no_grad():
+        for s in range(0, len(x), batch):
+            out.append(net.probabilities(torch.from_numpy(x[s : s + batch, None])).numpy())
+    return np.concatenate(out) if out else np.zeros((0, len(GRASPS)), dtype=np.float32)
+
+
+def _knn_reference(data: GraspData, per_class: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """A class-balanced, evenly spread subset of the training windows for the shipped k-NN."""
+    rng = np.random.default_rng(seed)
+    keep = []
+    for c in np.unique(data.classes):
+        idx = np.flatnonzero(data.classes == c)
+        if len(idx) > per_class:
+            idx = np.sort(rng.choice(idx, per_class, replace=False))
+        keep.append(idx)
+    sel = np.concatenate(keep)
+    return data.inputs[sel], grasp_targets(data.classes[sel])
+
+
+def load_network(model_dir: str | Path):
+    """The torch network of a model directory (from ``weights.pt``).
+
+    Raises
+    ------
+    ModelError
+        ``weights.pt`` is missing or does not fit the metadata's architecture.
+    """
+    import torch
+
+    model_dir = Path(model_dir)
+    meta = read_metadata(model_dir)
+    path = model_dir / meta.get("files", {}).get("weights", "weights.pt")
+    if not path.is_file():
+        raise ModelError(f"{path}: missing (the torch weights are needed to export or to check parity)")
+    try:
+        state = torch.load(path, map_location="cpu", weights_only=True)
+        return network_from_state(state, meta["arch"])
+    except (RuntimeError, KeyError, OSError, ValueError) as exc:
+        raise ModelError(f"{path}: does not fit the architecture in metadata.json ({str(exc).splitlines()[0]})") from None
+
+
+def export_model(model_dir: str | Path, onnx_path: str | Path) -> Path:
+    """Export a model directory's torch weights to an ONNX file (input (n, 1, 64, 64) → probabilities (n, 3))."""
+    meta = read_metadata(model_dir)
+    net = load_network(model_dir)
+    onnx_path = Path(onnx_path)
+    onnx_path.parent.mkdir(parents=True, exist_ok=True)
+    export_onnx(net, str(onnx_path), size=int(meta["input"]["size"]))
+    return onnx_path
+
+
+def train_model(
+    dataset_dir: str | Path,
+    out_dir: str | Path,
+    seed: int = 0,
+    orientation: str = "prst",
+    protocol: str = "instance",
+    params: Mapping[str, Any] | None = None,
+    arch: Mapping[str, Any] | None = None,
+    cache_dir: str | Path | None = None,
+    progress: bool = True,
+    data: GraspData | None = None,
+) -> dict[str, Any]:
+    """Train on a benchmark's seen training split and write a model directory; returns its metadata.
+
+    The directory gets ``weights.pt``, ``model.onnx``, ``knn.npz`` and ``metadata.json`` (dataset
+    manifest hash and seed, split, orientation method, training parameters and time, package version,
+    per-head thresholds).
+    """
+    import torch
+
+    t_start = time.perf_counter()
+    p = {**DEFAULT_TRAINING, **(params or {})}
+    a = {**DEFAULT_ARCH, **(arch or {})}
+    if data is None:
+        data = load_grasp_data(dataset_dir, orientation=orientation, size=int(a["size"]), cache_dir=cache_dir, progress=progress)
+    t_inputs = time.perf_counter() - t_start
+    masks = split_windows(data, protocol)
+    train = data.subset(masks["train"])
+    net, history = train_network(train.inputs, train.targets, seed=seed, arch=a, params=p, progress=progress)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    torch.save(net.state_dict(), out / "weights.pt")
+    export_onnx(net, str(out / "model.onnx"), size=int(a["size"]))
+    ref_x, ref_y = _knn_reference(train, int(p["knn_reference_per_class"]), seed)
+    np.savez_compressed(out / "knn.npz", frames=np.round(ref_x * 255).astype(np.uint8), targets=ref_y, scale=np.float32(255))
+
+    def instances(mask: np.ndarray) -> dict[str, list[int]]:
+        return {str(c): sorted({int(i) for i in data.instances[mask & (data.classes == c)]}) for c in sorted(set(data.classes[mask]))}
+
+    meta = {
+        "format": MODEL_FORMAT,
+        "package_version": __version__,
+        "grasps": list(GRASPS),
+        "thresholds": {g: 0.5 for g in GRASPS},
+        "input": {"size": int(a["size"]), "roi_fraction": 0.98, "window": int(data.meta.get("window", 2000)), "orientation": orientation, "polarity": "ignored"},
+        "arch": {k: (list(v) if isinstance(v, tuple) else v) for k, v in a.items()},
+        "training": {
+            "seed": int(seed),
+            **{k: v for k, v in p.items() if not k.startswith("knn")},
+            "epochs": history["epochs"],
+            "steps": history["steps"],
+            "loss_per_epoch": history["loss"],
+            "train_seconds": history["seconds"],
+            "input_seconds": round(t_inputs, 2),
+            "torch_version": torch.__version__,
+        },
+        "dataset": {
+            "dir": str(data.meta.get("dataset_dir", dataset_dir)),
+            "manifest_sha256": data.meta.get("manifest_sha256"),
+            "seed": data.meta.get("dataset_seed"),
+            "n_recordings": data.meta.get("n_recordings"),
+            "n_windows": len(data),
+        },
+        "split": {
+            "protocol": protocol,
+            "train_classes": sorted({str(c) for c in train.classes}),
+            "unseen_classes": list(UNSEEN_CLASSES),
+            "train_instances": instances(masks["train"]),
+            "test_seen_instances": instances(masks["test_seen"]),
+            "train_poses": sorted({str(p) for p in train.poses}),
+            "n_train": int(masks["train"].sum()),
+            "n_test_seen": int(masks["test_seen"].sum()),
+            "n_test_unseen": int(masks["test_unseen"].sum()),
+        },
+        "knn": {"k": int(p["knn_k"]), "n_reference": int(len(ref_x)), "per_class": int(p["knn_reference_per_class"]), "quantised": "uint8 / 255"},
+        "files": {"onnx": "model.onnx", "weights": "weights.pt", "knn": "knn.npz"},
+    }
+    (out / "metadata.json").write_text(json.dumps(meta, indent=2) + "\n")
+    return meta

@@ -1,0 +1,201 @@
+"""Training on a tiny dataset, the model directory, the torch-free run-time, ONNX parity and the k-NN."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from _grasp_shapes import shape_events, write_tiny_benchmark
+
+import dvsgrasp
+from dvsgrasp.errors import ModelError
+from dvsgrasp.grasp import GRASPS, KnnGraspModel, grasp_input, grasp_metrics, grasp_targets, load_grasp_data, load_model
+
+pytest.importorskip("torch")
+
+TINY_PARAMS = {"sample_budget": 3000, "batch_size": 32, "knn_reference_per_class": 20}
+CLASSES = ("bottle", "pen", "mobile_phone", "can", "toy_car", "spoon", "table_tennis_bat")
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    from dvsgrasp.grasp._train import train_model
+
+    root = write_tiny_benchmark(tmp_path_factory.mktemp("bench"), classes=CLASSES, instances=2, windows=6)
+    out = tmp_path_factory.mktemp("model")
+    meta = train_model(root, out, seed=3, orientation="truth", params=TINY_PARAMS, progress=False)
+    return root, out, meta
+
+
+def test_training_writes_a_complete_model_dir(tiny):
+    root, out, meta = tiny
+    assert {p.name for p in out.iterdir()} >= {"weights.pt", "model.onnx", "knn.npz", "metadata.json"}
+    on_disk = json.loads((out / "metadata.json").read_text())
+    assert on_disk == json.loads(json.dumps(meta))
+    assert on_disk["grasps"] == list(GRASPS)
+    assert on_disk["dataset"]["manifest_sha256"] and on_disk["package_version"] == dvsgrasp.__version__
+    assert on_disk["split"]["train_classes"] == sorted({"bottle", "pen", "mobile_phone", "can", "toy_car"})
+    assert on_disk["split"]["test_seen_instances"] == {c: [1] for c in on_disk["split"]["train_classes"]}
+    loss = on_disk["training"]["loss_per_epoch"]
+    assert loss[-1] < 0.6 * loss[0]  # it learned
+
+
+def test_tiny_model_separates_the_shapes(tiny):
+    root, out, _ = tiny
+    data = load_grasp_data(root, orientation="truth", progress=False)
+    model = load_model(out)
+    seen = data.subset(~data.unseen)
+    m = grasp_metrics(model.predict(seen.inputs), seen.classes, model.thresholds)
+    assert m["paper_rule"] >= 0.9
+    assert m["head_balanced_accuracy"]["pinch"] >= 0.75
+
+
+def test_training_is_seeded(tiny, tmp_path):
+    from dvsgrasp.grasp._train import train_network
+
+    root, _, _ = tiny
+    data = load_grasp_data(root, orientation="truth", progress=False).subset(slice(0, 40))
+    params = {**TINY_PARAMS, "sample_budget": 80}
+    a, _ = train_network(data.inputs, data.targets, seed=7, params=params, progress=False)
+    b, _ = train_network(data.inputs, data.targets, seed=7, params=params, progress=False)
+    c, _ = train_network(data.inputs, data.targets, seed=8, params=params, progress=False)
+    sa, sb, sc = a.state_dict(), b.state_dict(), c.state_dict()
+    assert all(np.array_equal(sa[k].numpy(), sb[k].numpy()) for k in sa)
+    assert not all(np.array_equal(sa[k].numpy(), sc[k].numpy()) for k in sa)
+
+
+def test_heads_are_independent():
+    # grouped convolutions: changing one head's weights leaves the other two heads' outputs unchanged
+    import torch
+
+    from dvsgrasp.grasp._model import build_network
+
+    torch.manual_seed(0)
+    net = build_network().eval()
+    x = torch.rand(4, 1, 64, 64)
+    with torch.no_grad():
+        before = net(x)
+        for p in net.parameters():
+            # the first block of output channels of every layer belongs to the power head
+            p[: p.shape[0] // 3] += 0.5
+        after = net(x)
+    assert not torch.allclose(before[:, 0], after[:, 0])
+    torch.testing.assert_close(before[:, 1:], after[:, 1:])
+
+
+def _real_windows(path: Path, n: int = 8) -> np.ndarray:
+    rec = dvsgrasp.read_events(path)
+    ev = rec.events
+    step = max(1, (len(ev) // 2000) // n)
+    frames = [grasp_input(ev[k * 2000 : (k + 1) * 2000], angle, sensor_size=rec.sensor_size)
+              for k, angle in zip(range(0, step * n, step), np.linspace(-80, 80, n))]
+    return np.stack(frames)
+
+
+@pytest.mark.real
+def test_onnx_matches_torch_on_real_windows(tiny, pen_recording_path):
+    from dvsgrasp.grasp._train import load_network, torch_probabilities
+
+    _, out, _ = tiny
+    x = _real_windows(pen_recording_path)
+    assert x.shape == (8, 64, 64) and x.any()
+    p_torch = torch_probabilities(load_network(out), x)
+    p_onnx = load_model(out).predict(x)
+    assert p_onnx.dtype == np.float32 and p_onnx.shape == (8, 3)
+    np.testing.assert_allclose(p_onnx, p_torch, atol=1e-5, rtol=0)
+    # one window at a time (the pipeline's call) gives the same numbers
+    np.testing.assert_allclose(load_model(out).predict(x[3][None]), p_onnx[3:4], atol=1e-6)
+
+
+def test_export_command(tiny, tmp_path):
+    from dvsgrasp.cli import main
+
+    _, out, _ = tiny
+    target = tmp_path / "copy.onnx"
+    assert main(["export", str(out), "--onnx", str(target)]) == 0
+    shutil.copytree(out, tmp_path / "m")
+    shutil.copy(target, tmp_path / "m" / "model.onnx")
+    x = np.stack([grasp_input(shape_events("pen", 0.0, seed=s), 0.0) for s in range(3)])
+    np.testing.assert_allclose(load_model(tmp_path / "m").predict(x), load_model(out).predict(x), atol=1e-6)
+
+
+def test_runtime_needs_no_torch(tiny):
+    import subprocess
+
+    _, out, _ = tiny
+    code = (
+        "import sys, numpy as np, dvsgrasp\n"
+        "sys.modules['torch'] = None  # any import of torch now fails\n"
+        f"m = dvsgrasp.load_model({str(out)!r})\n"
+        "p = m.predict(np.zeros((2, 64, 64), np.float32))\n"
+        "assert p.shape == (2, 3) and 'torch' not in [k for k, v in sys.modules.items() if v is not None]\n"
+        "print('ok')\n"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and r.stdout.strip() == "ok", r.stderr
+
+
+def test_knn_classifier(tiny):
+    root, out, meta = tiny
+    knn = load_model(out, classifier="knn")
+    assert isinstance(knn, KnnGraspModel) and knn.k == 2
+    assert len(knn.reference) == meta["knn"]["n_reference"]
+    x = knn.reference[:5].reshape(5, 64, 64)
+    p = knn.predict(x)
+    # a reference frame's nearest neighbour is itself
+    np.testing.assert_array_equal(knn.neighbours(x, 1)[:, 0], np.arange(5))
+    assert p.shape == (5, 3) and p.dtype == np.float32
+    many = knn.predict_many_k(x, [1, 2, 3])
+    np.testing.assert_array_equal(many[1] > 0.5, knn.reference_targets[:5])
+    np.testing.assert_allclose(many[2], p)
+
+
+def test_knn_votes_and_ties():
+    ref = np.zeros((3, 4, 4), np.float32)
+    ref[1] += 1.0
+    ref[2] += 3.0
+    targets = grasp_targets(["can", "pen", "table_tennis_bat"])
+    knn = KnnGraspModel(ref, targets, k=2)
+    q = np.full((1, 4, 4), 0.4, np.float32)  # nearest: can (0), then pen (1)
+    s = knn.predict(q)[0]
+    assert s[0] > s[1] > 0.49 and s[2] > 0.49  # power (nearer) beats pinch in a 1-1 vote
+    assert GRASPS[int(np.argmax(knn.predict(np.full((1, 4, 4), 0.6, np.float32))))] == "pinch"
+    with pytest.raises(ValueError):
+        KnnGraspModel(ref, targets[:2])
+
+
+def test_model_errors(tiny, tmp_path):
+    _, out, _ = tiny
+    with pytest.raises(ModelError, match="no such model directory"):
+        load_model(tmp_path / "nope")
+    with pytest.raises(ModelError, match="metadata.json"):
+        load_model(tmp_path)
+    bad = tmp_path / "bad"
+    shutil.copytree(out, bad)
+    (bad / "model.onnx").write_bytes(b"not onnx")
+    with pytest.raises(ModelError, match="onnxruntime cannot load"):
+        load_model(bad)
+    meta = json.loads((out / "metadata.json").read_text())
+    meta["thresholds"] = {"power": 0.5}
+    (bad / "metadata.json").write_text(json.dumps(meta))
+    with pytest.raises(ModelError, match="thresholds"):
+        load_model(bad)
+    (bad / "metadata.json").write_text("{")
+    with pytest.raises(ModelError, match="unreadable"):
+        load_model(bad)
+    shutil.rmtree(bad)
+    shutil.copytree(out, bad)
+    (bad / "model.onnx").unlink()
+    with pytest.raises(ModelError, match="missing"):
+        load_model(bad)
+    (bad / "knn.npz").unlink()
+    with pytest.raises(ModelError, match="missing"):
+        load_model(bad, classifier="knn")
+    with pytest.raises(ValueError, match="classifier"):
+        load_model(out, classifier="svm")
+    with pytest.raises(ValueError, match="shape"):
+        load_model(out).predict(np.zeros((2, 32, 32), np.float32))
