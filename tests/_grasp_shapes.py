@@ -22,6 +22,7 @@ SHAPES = {
     "can": ("ellipse", 16.0, 22.0),
     "spoon": ("ellipse", 5.0, 26.0),
     "table_tennis_bat": ("ellipse", 18.0, 18.0),
+    "pan": ("rect", 20.0, 24.0),
 }
 
 

@@ -5,7 +5,8 @@ JSON object per recording with ``file`` (relative path), ``class``, ``instance``
 ``rotation_deg``, ``axis_deg`` (ground truth), ``grasps`` and ``split`` (seen / unseen).
 
 Each recording is cut into windows of 2000 events (window k = events [2000k, 2000(k+1)), the last
-incomplete window dropped); each window's orientation is estimated (PRST+NDIST by default, as the
+incomplete window dropped); as in the pipeline, the background-activity filter drops noise events
+inside each window; each window's orientation is estimated (PRST+NDIST by default, as the
 paper: its inputs are "back-rotated data based on orientations estimated from our algorithm") and
 turned into a :func:`grasp_input`. Orientation is the slow step, so the result is cached in
 ``<cache_dir>/grasp_inputs_<key>.npz``; the key hashes the manifest, the parameters and the source
@@ -81,7 +82,7 @@ class GraspData:
     All arrays have one entry per window. ``inputs`` is ``(n, 64, 64)`` float32; ``classes``,
     ``poses`` str; ``instances``, ``recordings`` (manifest line index), ``windows`` (index within the
     recording) int; ``angle_deg`` the estimated orientation used for back-rotation, ``axis_deg`` the
-    ground truth.
+    ground truth, ``reliable`` whether the estimator trusted its angle (the pipeline abstains otherwise).
     """
 
     inputs: np.ndarray
@@ -92,6 +93,7 @@ class GraspData:
     windows: np.ndarray
     angle_deg: np.ndarray
     axis_deg: np.ndarray
+    reliable: np.ndarray
     meta: dict[str, Any] = field(default_factory=dict)
 
     def __len__(self) -> int:
@@ -118,6 +120,7 @@ class GraspData:
             self.windows[mask],
             self.angle_deg[mask],
             self.axis_deg[mask],
+            self.reliable[mask],
             dict(self.meta),
         )
 
@@ -138,15 +141,18 @@ def _source_hash() -> str:
     return h.hexdigest()[:16]
 
 
-def _orientation_fn(orientation: str) -> Callable[[np.ndarray, tuple[int, int], float], float]:
+def _orientation_fn(orientation: str) -> Callable[[np.ndarray, tuple[int, int], float], tuple[float, bool]]:
+    """``(events, sensor, truth) -> (angle_deg, reliable)`` for the chosen back-rotation angle."""
     if orientation == "truth":
-        return lambda events, sensor, truth: truth
+        return lambda events, sensor, truth: (truth, True)
     if orientation not in ORIENTATIONS:
         raise ValueError(f"orientation must be one of {ORIENTATIONS}, got {orientation!r}")
     from ..orientation import estimate_orientation
 
-    def estimate(events: np.ndarray, sensor: tuple[int, int], truth: float) -> float:
-        return float(estimate_orientation(events, sensor, method=orientation).angle_deg)
+    def estimate(events: np.ndarray, sensor: tuple[int, int], truth: float) -> tuple[float, bool]:
+        # The events are already noise-filtered, as the pipeline hands them over.
+        r = estimate_orientation(events, sensor, method=orientation, noise_filter=False)
+        return float(r.angle_deg), bool(r.reliable)
 
     return estimate
 
@@ -157,21 +163,32 @@ def _build(
     orientation: str,
     window: int,
     size: int,
+    noise_filter: bool,
     progress: bool,
 ) -> dict[str, np.ndarray]:
     from tqdm.auto import tqdm
 
     from ..io import read_events
+    from ..windows import background_activity_filter
 
     angle_of = _orientation_fn(orientation)
-    cols: dict[str, list[Any]] = {k: [] for k in ("inputs", "classes", "instances", "poses", "recordings", "windows", "angle_deg", "axis_deg")}
+    cols: dict[str, list[Any]] = {
+        k: [] for k in ("inputs", "classes", "instances", "poses", "recordings", "windows", "angle_deg", "axis_deg", "reliable")
+    }
     for r, row in enumerate(tqdm(rows, desc=f"grasp inputs ({orientation})", unit="rec", disable=not progress)):
         rec = read_events(dataset_dir / row["file"])
         ev = rec.events
         sensor = rec.sensor_size
+        # As the pipeline does: windows of raw events, then the background-activity filter (whose memory
+        # spans windows, i.e. the whole recording filtered at once) keeps the events the stages see.
+        keep = background_activity_filter(rec, return_mask=True) if noise_filter else np.ones(len(ev), dtype=bool)
         for k in range(len(ev) // window):
-            w = ev[k * window : (k + 1) * window]
-            angle = angle_of(w, sensor, float(row["axis_deg"]))
+            sl = slice(k * window, (k + 1) * window)
+            w = ev[sl][keep[sl]]
+            if len(w) < 2:
+                continue
+            angle, reliable = angle_of(w, sensor, float(row["axis_deg"]))
+            cols["reliable"].append(reliable)
             cols["inputs"].append(grasp_input(w, angle, sensor_size=sensor, size=size).astype(np.float16))
             cols["classes"].append(row["class"])
             cols["instances"].append(int(row["instance"]))
@@ -191,6 +208,7 @@ def _build(
         "windows": np.array(cols["windows"], dtype=np.int64),
         "angle_deg": np.array(cols["angle_deg"], dtype=np.float64),
         "axis_deg": np.array(cols["axis_deg"], dtype=np.float64),
+        "reliable": np.array(cols["reliable"], dtype=bool),
     }
 
 
@@ -201,6 +219,7 @@ def load_grasp_data(
     size: int = INPUT_SIZE,
     cache_dir: str | Path | None = None,
     progress: bool = True,
+    noise_filter: bool = True,
 ) -> GraspData:
     """Every window of the benchmark in ``dataset_dir`` as grasp inputs (built once, then read from the cache).
 
@@ -216,9 +235,11 @@ def load_grasp_data(
     size : int
         Input side (64).
     cache_dir : str, Path or None
-        Where the .npz cache lives (default ``<dataset_dir>/cache``); ``False``-y strings are not accepted.
+        Where the .npz cache lives (default ``<dataset_dir>/cache``).
     progress : bool
         Show a tqdm bar while building.
+    noise_filter : bool
+        Apply the background-activity filter first, as the pipeline does (default).
 
     Raises
     ------
@@ -230,7 +251,7 @@ def load_grasp_data(
     dataset_dir = Path(dataset_dir)
     rows = read_manifest(dataset_dir)
     digest = manifest_sha256(dataset_dir)
-    params = {"orientation": orientation, "window": int(window), "size": int(size), "roi_fraction": 0.98}
+    params = {"orientation": orientation, "window": int(window), "size": int(size), "roi_fraction": 0.98, "noise_filter": bool(noise_filter)}
     key_src = json.dumps({"manifest": digest, "params": params, "code": _source_hash()}, sort_keys=True)
     key = hashlib.sha256(key_src.encode()).hexdigest()[:16]
     cache_dir = Path(cache_dir) if cache_dir is not None else dataset_dir / "cache"
@@ -243,7 +264,7 @@ def load_grasp_data(
         except (OSError, ValueError, KeyError):
             arrays = None  # a damaged cache is rebuilt
     if arrays is None:
-        arrays = _build(dataset_dir, rows, orientation, window, size, progress)
+        arrays = _build(dataset_dir, rows, orientation, window, size, noise_filter, progress)
         cache_dir.mkdir(parents=True, exist_ok=True)
         tmp = cache.with_suffix(".tmp.npz")
         np.savez_compressed(tmp, **arrays)
@@ -272,5 +293,6 @@ def load_grasp_data(
         arrays["windows"],
         arrays["angle_deg"],
         arrays["axis_deg"],
+        arrays["reliable"],
         meta,
     )
