@@ -1,0 +1,60 @@
+"""``dvsgrasp synth``: build the open household-object benchmark (simulated DVS128 recordings)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "synth",
+        help="simulate the 20-class household-object benchmark (AEDAT 2.0 files + manifest.jsonl)",
+        description=(
+            "Simulate a DVS128 on the wrist of a prosthetic hand looking at the paper's 20 household object "
+            "classes: one AEDAT 2.0 file per class x instance x pose x wrist rotation, and OUT_DIR/manifest.jsonl "
+            "(written last) with the ground-truth grasp axis and grasps of each recording."
+        ),
+    )
+    p.add_argument("out_dir", metavar="OUT_DIR", help="folder to write the benchmark into (created if needed)")
+    p.add_argument("--seed", type=int, default=0, help="benchmark seed: same seed, same events (default 0)")
+    p.add_argument("--classes", nargs="+", metavar="CLASS", help="only these classes (snake_case names; default all 20)")
+    p.add_argument("--instances", type=int, default=3, metavar="K", help="instances per class (default 3)")
+    p.add_argument("--rotation-step", type=float, default=5.0, metavar="DEG",
+                   help="wrist rotation step over -90..90 degrees (default 5)")
+    p.add_argument("--min-windows", type=int, default=4, metavar="N",
+                   help="full 2000-event windows per recording, at least (default 4)")
+    p.add_argument("--workers", type=int, default=None, metavar="N", help="processes (default: all cores)")
+    p.add_argument("--contact-sheet", metavar="PATH", help="also save a PNG with one event frame per class, instance and pose")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    from ..simulate import CLASSES, build_benchmark
+
+    if args.classes:
+        unknown = [c for c in args.classes if c not in CLASSES]
+        if unknown:
+            print(f"dvsgrasp: error: unknown class {unknown[0]!r}; the classes are: {', '.join(CLASSES)}", file=sys.stderr)
+            return 2
+    if args.instances < 1 or args.min_windows < 1 or not 0 < args.rotation_step <= 180 or (args.workers is not None and args.workers < 1):
+        print("dvsgrasp: error: --instances, --min-windows and --workers must be >= 1, --rotation-step in (0, 180]",
+              file=sys.stderr)
+        return 2
+    rows = build_benchmark(
+        args.out_dir,
+        seed=args.seed,
+        classes=args.classes,
+        instances=args.instances,
+        rotation_step=args.rotation_step,
+        workers=args.workers,
+        min_windows=args.min_windows,
+        contact_sheet=args.contact_sheet,
+        progress=not args.no_progress,
+    )
+    n_events = sum(r["n_events"] for r in rows)
+    print(f"wrote {len(rows)} recordings ({n_events} events) and {args.out_dir.rstrip('/')}/manifest.jsonl")
+    if args.contact_sheet:
+        print(f"wrote {args.contact_sheet}")
+    return 0

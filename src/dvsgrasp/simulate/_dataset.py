@@ -1,0 +1,279 @@
+"""Build the open benchmark: every class × instance × pose × wrist rotation as one AEDAT 2.0 file.
+
+Layout of ``OUT_DIR``::
+
+    OUT_DIR/
+      <class>/<class>_i<instance>_<pose>_r<rotation>.aedat    one jAER DVS128 AEDAT 2.0 file per recording
+      benchmark.json                                         how it was built (seed, parameters, counts)
+      manifest.jsonl                                         one JSON object per recording, written LAST
+
+``manifest.jsonl`` is written to a temporary name and renamed when every recording is on disk, so
+its existence means the data set is complete. Each line has the keys ``file`` (relative to
+``OUT_DIR``), ``class``, ``instance``, ``pose``, ``rotation_deg``, ``axis_deg`` (ground-truth grasp
+axis: degrees from +y, counter-clockwise positive, in [−90, 90)), ``grasps`` (sorted Table I set),
+``split`` (``"seen"``/``"unseen"``), ``seed``, ``n_events`` and ``duration_us``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any, Iterable, Sequence
+
+import numpy as np
+
+from .._version import __version__
+from ._objects import CLASSES, GRASPS_BY_CLASS, POSES, UNSEEN_CLASSES, render_object
+from ._scene import MotionConfig, simulate_recording, wrap_angle
+from ._sensor import SensorConfig
+
+__all__ = ["build_benchmark", "rotations", "read_manifest", "save_contact_sheet", "MANIFEST", "WINDOW_EVENTS"]
+
+MANIFEST = "manifest.jsonl"
+#: The paper's constant event window, used to size each recording (≥ ``min_windows`` full windows).
+WINDOW_EVENTS = 2000
+
+
+def rotations(step_deg: float = 5.0) -> list[float]:
+    """Wrist rotations from −90° to 90° inclusive (when ``step_deg`` divides 180) in ``step_deg`` steps.
+
+    Raises
+    ------
+    ValueError
+        ``step_deg`` not in (0, 180].
+    """
+    if not 0 < step_deg <= 180:
+        raise ValueError(f"rotation step must be in (0, 180] degrees, got {step_deg}")
+    n = int(np.floor(180.0 / step_deg + 1e-9))
+    return [round(-90.0 + i * step_deg, 6) for i in range(n + 1)]
+
+
+def _file_name(name: str, instance: int, pose: str, rot: float) -> str:
+    r = f"{int(rot):+04d}" if float(rot).is_integer() else f"{rot:+06.1f}".replace(".", "p")
+    return f"{name}/{name}_i{instance}_{pose}_r{r}.aedat"
+
+
+def _task(args: tuple) -> tuple[list[dict[str, Any]], np.ndarray | None]:
+    """Simulate and write all rotations of one (class, instance, pose); return manifest rows + a preview."""
+    from ..io import write_events  # imported here: the worker processes import the package lazily
+    from ..viz import event_frame_rgb
+
+    out_dir, name, instance, pose, rots, seed, sensor, motion, min_events, preview_rot = args
+    texture = render_object(name, instance, pose, seed)
+    rows = []
+    preview = None
+    for rot in rots:
+        rec = simulate_recording(name, instance, pose, rot, seed, min_events=min_events, sensor=sensor,
+                                 motion=motion, texture=texture)
+        rel = _file_name(name, instance, pose, rot)
+        path = Path(out_dir) / rel
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.name + ".tmp")
+        write_events(tmp, rec, format="aedat2")
+        os.replace(tmp, path)
+        if rot == preview_rot:
+            w = rec.events[WINDOW_EVENTS : 2 * WINDOW_EVENTS]  # the second window: the pixels have settled
+            preview = event_frame_rgb(w, rec.sensor_size)
+        rows.append({
+            "file": rel,
+            "class": name,
+            "instance": int(instance),
+            "pose": pose,
+            "rotation_deg": float(rot),
+            "axis_deg": wrap_angle(rot),
+            "grasps": sorted(GRASPS_BY_CLASS[name]),
+            "split": "unseen" if name in UNSEEN_CLASSES else "seen",
+            "seed": int(seed),
+            "n_events": int(len(rec.events)),
+            "duration_us": int(rec.meta["duration_us"]),
+        })
+    return rows, preview
+
+
+def build_benchmark(
+    out_dir: str | os.PathLike[str],
+    seed: int = 0,
+    classes: Sequence[str] | None = None,
+    instances: int = 3,
+    rotation_step: float = 5.0,
+    workers: int | None = None,
+    *,
+    min_windows: int = 4,
+    contact_sheet: str | os.PathLike[str] | None = None,
+    sensor: SensorConfig | None = None,
+    motion: MotionConfig | None = None,
+    progress: bool = True,
+) -> list[dict[str, Any]]:
+    """Simulate the benchmark into ``out_dir`` and write its manifest; return the manifest rows.
+
+    Parameters
+    ----------
+    out_dir : path
+        Created if needed. An existing ``manifest.jsonl`` there is removed first (it would no longer
+        describe the folder while the build runs).
+    seed : int
+        Everything (objects, motion, sensor pattern, noise) follows from it: same seed, same events.
+    classes : sequence of str, optional
+        A subset of :data:`~dvsgrasp.simulate.CLASSES` (default: all 20, Table I order).
+    instances : int
+        Instances per class (the paper had 2–4).
+    rotation_step : float
+        Wrist rotation step in degrees over −90…90.
+    workers : int, optional
+        Processes to use (default: the CPU count); 1 runs in this process.
+    min_windows : int
+        Each recording holds at least this many full 2000-event windows.
+    contact_sheet : path, optional
+        Also save a PNG with one event frame of every class × instance × pose (rotation nearest 0°).
+    sensor, motion : optional
+        Sensor and motion parameters (defaults: :class:`SensorConfig`, :class:`MotionConfig`).
+    progress : bool
+        Show a tqdm progress bar on stderr.
+
+    Raises
+    ------
+    ValueError
+        Unknown class, ``instances`` < 1, a bad rotation step.
+    """
+    sensor = sensor or SensorConfig()
+    motion = motion or MotionConfig()
+    classes = list(CLASSES if not classes else classes)
+    for c in classes:
+        if c not in CLASSES:
+            raise ValueError(f"unknown object class {c!r}; the classes are: {', '.join(CLASSES)}")
+    if instances < 1:
+        raise ValueError(f"instances must be >= 1, got {instances}")
+    if min_windows < 1:
+        raise ValueError(f"min_windows must be >= 1, got {min_windows}")
+    rots = rotations(rotation_step)
+    preview_rot = min(rots, key=abs)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    manifest = out / MANIFEST
+    if manifest.exists():
+        manifest.unlink()
+
+    min_events = min_windows * WINDOW_EVENTS
+    tasks = [
+        (str(out), c, i, pose, rots, int(seed), sensor, motion, min_events, preview_rot)
+        for c in classes for i in range(instances) for pose in POSES
+    ]  # fmt: skip
+    workers = max(1, min(workers or os.cpu_count() or 1, len(tasks)))
+    t0 = time.perf_counter()
+    results: list[tuple[list[dict[str, Any]], np.ndarray | None]] = []
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(tasks) * len(rots), unit="rec", desc="synth", dynamic_ncols=True)
+    try:
+        if workers == 1:
+            for task in tasks:
+                results.append(_task(task))
+                if bar is not None:
+                    bar.update(len(rots))
+        else:
+            with ProcessPoolExecutor(max_workers=workers) as pool:
+                for res in pool.map(_task, tasks, chunksize=1):
+                    results.append(res)
+                    if bar is not None:
+                        bar.update(len(rots))
+    finally:
+        if bar is not None:
+            bar.close()
+    elapsed = time.perf_counter() - t0
+
+    rows = [row for rs, _ in results for row in rs]
+    if contact_sheet is not None:
+        labels = [(t[1], t[2], t[3]) for t in tasks]
+        save_contact_sheet(contact_sheet, labels, [p for _, p in results], preview_rot)
+    info = {
+        "generator": f"dvsgrasp {__version__} (dvsgrasp.simulate)",
+        "seed": int(seed),
+        "classes": classes,
+        "instances": int(instances),
+        "poses": list(POSES),
+        "rotation_step_deg": float(rotation_step),
+        "rotations_deg": rots,
+        "min_windows": int(min_windows),
+        "window_events": WINDOW_EVENTS,
+        "n_recordings": len(rows),
+        "n_events": int(sum(r["n_events"] for r in rows)),
+        "build_seconds": round(elapsed, 2),
+        "workers": workers,
+        "sensor": asdict(sensor),
+        "motion": asdict(motion),
+    }
+    with open(out / "benchmark.json", "w") as f:
+        json.dump(info, f, indent=2)
+    tmp = out / (MANIFEST + ".tmp")
+    with open(tmp, "w") as f:
+        for row in rows:
+            f.write(json.dumps(row) + "\n")
+    os.replace(tmp, manifest)
+    return rows
+
+
+def read_manifest(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
+    """The rows of a benchmark's ``manifest.jsonl`` (give the file or its folder).
+
+    Raises
+    ------
+    FileNotFoundError
+        No manifest: the benchmark was not built there, or its build has not finished.
+    """
+    p = Path(path)
+    if p.is_dir():
+        p = p / MANIFEST
+    with open(p) as f:
+        return [json.loads(line) for line in f if line.strip()]
+
+
+def save_contact_sheet(
+    path: str | os.PathLike[str],
+    labels: Iterable[tuple[str, int, str]],
+    frames: Iterable[np.ndarray | None],
+    rotation_deg: float = 0.0,
+) -> None:
+    """Save one PNG of event frames (ON red, OFF blue), one tile per (class, instance, pose).
+
+    Rows are classes, columns instance × pose; each tile is the recording's second 2000-event window.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Patch
+
+    labels = list(labels)
+    frames = list(frames)
+    classes = list(dict.fromkeys(c for c, _, _ in labels))
+    cols = list(dict.fromkeys((i, p) for _, i, p in labels))
+    tile = {(c, i, p): f for (c, i, p), f in zip(labels, frames)}
+    fig, axes = plt.subplots(len(classes), len(cols), figsize=(1.25 * len(cols) + 1.4, 1.25 * len(classes) + 0.9),
+                             squeeze=False)
+    for r, c in enumerate(classes):
+        for k, (i, p) in enumerate(cols):
+            ax = axes[r][k]
+            f = tile.get((c, i, p))
+            if f is not None:
+                ax.imshow(f, origin="lower", interpolation="nearest")
+            ax.set_xticks([])
+            ax.set_yticks([])
+            if r == 0:
+                ax.set_title(f"instance {i}\n{p}", fontsize=8)
+            if k == 0:
+                ax.set_ylabel(c.replace("_", " "), fontsize=8, rotation=0, ha="right", va="center")
+    fig.suptitle(f"Simulated DVS128 benchmark\none 2000-event window per class, instance, pose (wrist at {rotation_deg:g}°)",
+                 fontsize=9)
+    fig.legend(handles=[Patch(color="red", label="ON"), Patch(color="blue", label="OFF")], loc="lower center",
+               fontsize=8, ncol=2, frameon=False)
+    top = 1 - 0.8 / fig.get_figheight()
+    fig.tight_layout(rect=(0, 0.25 / fig.get_figheight(), 1, top))
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=72)
+    plt.close(fig)
