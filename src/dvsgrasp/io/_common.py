@@ -34,7 +34,7 @@ def read_prefix(path: str, n: int = 4096) -> bytes:
 def warn_truncated(path: str, n_dropped: int, offset: int, record: str) -> None:
     """Warn that the file ended inside a record and ``n_dropped`` trailing bytes were ignored."""
     warnings.warn(
-        f"{path}: file ends inside a {record} at byte {offset}; the last {n_dropped} byte(s) were dropped "
+        f"{path}: file ends inside a record ({record}) at byte {offset}; the last {n_dropped} byte(s) were dropped "
         "(every complete event before them was read)",
         TruncatedDataWarning,
         stacklevel=3,
