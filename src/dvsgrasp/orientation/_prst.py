@@ -1,0 +1,376 @@
+"""PRST + NDIST (paper Section II-B): symmetry axes of the smoothed ROI frame, the one with the least spread.
+
+Steps, in the paper's words and numbers
+---------------------------------------
+1. Smoothing (eq. 1): ``I_s = exp(−f_d(I)² / σ²)``, σ = 10 frame pixels, ``f_d`` the Euclidean distance
+   transform to the nearest event pixel (scipy's exact EDT).
+2. PRST (eq. 2): N = 36 axes through the centroid of the frame's event pixels, 5° apart;
+   ``S(θ) = Σ I_s · Γ_θ(I_s) / Σ I_s²`` with ``Γ_θ`` the reflection about the axis.
+3. Candidates: the local maxima of S over the axes (circular: the axis at −90° neighbours the one at +85°).
+4. Mirror matrix (eq. 3) ``W_k = I_s ∘ Γ_θk(I_s)`` of each candidate and the Sobel edge check: the candidate
+   passes when the edges parallel to its axis carry enough of W_k's Sobel gradient (see :func:`edge_scores`).
+5. NDIST (eq. 4): ``W_D(k) = Σ W_k · Dist / Σ W_k`` with ``Dist`` the distance of each pixel from the axis;
+   the grasp orientation is the passing candidate with the smallest W_D.
+6. (Ours, optional, on by default) the chosen grid angle is refined by a parabola through S at the chosen
+   axis and its two neighbours, so the answer is not limited to the 5° grid.
+
+How it is fast
+--------------
+The reflection is done by gathering, not by rotating images. The centroid is rounded to the half-pixel grid
+(at most 0.25 frame pixel off, far below σ = 10), which makes every reflection a fixed map between pixel
+centres up to an integer shift: for each of the four half-pixel parities and each axis, a nearest-neighbour
+index map over a (2·size + 2)² canvas is precomputed once. A window then costs one distance transform, one
+gather of 36 × size² values and one matrix-vector product for all of S(θ).
+
+Convention
+----------
+Frame coordinates ``(u, v)``, v up, ``image[v, u]``, pixel centres at ``u + 0.5``. The axis at angle θ
+(degrees from +v, counter-clockwise) has direction ``(−sin θ, cos θ)`` and normal ``(cos θ, sin θ)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+from scipy import ndimage as ndi
+
+__all__ = [
+    "PrstTables",
+    "prst_tables",
+    "smooth",
+    "frame_centroid",
+    "symmetry_curve",
+    "symmetry_curve_reference",
+    "local_maxima",
+    "edge_scores",
+    "weighted_distances",
+    "refine_peak",
+    "DEFAULT_SIGMA",
+    "DEFAULT_N_AXES",
+    "DEFAULT_EDGE_THRESHOLD",
+]
+
+#: σ of eq. (1), in frame pixels (the paper's fixed value).
+DEFAULT_SIGMA = 10.0
+#: Number of axes (5° apart over 180°).
+DEFAULT_N_AXES = 36
+#: Minimum share of the mirror matrix's Sobel gradient energy across the axis (edges parallel to it).
+DEFAULT_EDGE_THRESHOLD = 0.5
+#: Frame pixels by which I_s is extended beyond the frame on every side, so reflections do not fall off it.
+DEFAULT_MARGIN = 14
+
+
+@dataclass(frozen=True, eq=False)
+class PrstTables:
+    """Precomputed reflection tables for one frame size, axis count, margin and disc (see the module notes).
+
+    The canvas (``canvas × canvas``, flattened) holds the extended I_s placed so that the half-pixel-rounded
+    centroid sits at its centre; for each of the four half-pixel parities (``au + 2 av``):
+
+    - ``disc[parity]``: flat indices of the canvas pixels within ``radius`` of the centre (the S domain);
+    - ``inverse[parity]``: the same pixels reflected through the centre (point inversion);
+    - ``maps[parity]``: (n_half, n_disc) flat indices of each disc pixel reflected about each of the first
+      ``n_half`` axes (nearest pixel); the other half follows by point inversion (see :func:`symmetry_curve`).
+    """
+
+    size: int
+    n_axes: int
+    margin: int
+    radius: float
+    canvas: int
+    axes_deg: np.ndarray  # (n_axes,)
+    disc: tuple[np.ndarray, ...]
+    inverse: tuple[np.ndarray, ...]
+    maps: tuple[np.ndarray, ...]
+
+
+def _reflection_matrices(axes_deg: np.ndarray) -> np.ndarray:
+    """(n, 2, 2) reflections about the axes with directions d = (−sin θ, cos θ) in (u, v): R = 2 d dᵀ − I."""
+    th = np.radians(axes_deg)
+    c, s = np.cos(th), np.sin(th)
+    return np.stack([np.stack([2 * s * s - 1, -2 * s * c], -1), np.stack([-2 * s * c, 2 * c * c - 1], -1)], -2)
+
+
+def _canvas_centre(k: int, parity: int) -> tuple[float, float]:
+    return k // 2 + 0.5 * (parity % 2), k // 2 + 0.5 * (parity // 2)
+
+
+@lru_cache(maxsize=8)
+def prst_tables(
+    size: int, n_axes: int = DEFAULT_N_AXES, margin: int = DEFAULT_MARGIN, radius: float | None = None
+) -> PrstTables:
+    """Tables for a ``size × size`` frame and ``n_axes`` axes from −90°, ``180 / n_axes`` apart.
+
+    ``radius`` (frame pixels) of the disc over which S is summed defaults to the frame's half diagonal + 2.
+    """
+    if radius is None:
+        radius = size / np.sqrt(2.0) + 2.0
+    k = 2 * (size + margin) + 2
+    axes = -90.0 + (180.0 / n_axes) * np.arange(n_axes)
+    n_half = n_axes // 2 if n_axes % 2 == 0 else n_axes
+    rm = _reflection_matrices(axes[:n_half])
+    centres = np.arange(k, dtype=np.float64) + 0.5
+    discs, inverses, maps = [], [], []
+    for parity in range(4):
+        cu, cv = _canvas_centre(k, parity)
+        ru, rv = np.meshgrid(centres - cu, centres - cv)  # [v, u]
+        inside = ru * ru + rv * rv <= radius * radius
+        pv_i, pu_i = np.nonzero(inside)
+        ru_d, rv_d = ru[inside], rv[inside]
+        discs.append((pv_i * k + pu_i).astype(np.intp))
+        # point inversion through the centre: canvas pixel 2C − P − 1 (exact: the centre is on the half grid)
+        iu = np.rint(2 * cu - pu_i - 1).astype(np.intp)
+        iv = np.rint(2 * cv - pv_i - 1).astype(np.intp)
+        inverses.append(iv * k + iu)
+        qu = np.floor(cu + rm[:, 0, 0, None] * ru_d + rm[:, 0, 1, None] * rv_d).astype(np.intp)
+        qv = np.floor(cv + rm[:, 1, 0, None] * ru_d + rm[:, 1, 1, None] * rv_d).astype(np.intp)
+        maps.append(np.clip(qv, 0, k - 1) * k + np.clip(qu, 0, k - 1))
+    return PrstTables(
+        size=size,
+        n_axes=n_axes,
+        margin=margin,
+        radius=float(radius),
+        canvas=k,
+        axes_deg=axes,
+        disc=tuple(discs),
+        inverse=tuple(inverses),
+        maps=tuple(maps),
+    )
+
+
+@lru_cache(maxsize=8)
+def _gauss_lut(size: int, sigma: float) -> np.ndarray:
+    d2 = np.arange(2 * size * size + 1, dtype=np.float64)
+    return np.exp(-d2 / (sigma * sigma)).astype(np.float32)
+
+
+@lru_cache(maxsize=8)
+def _grid_indices(size: int) -> np.ndarray:
+    return np.indices((size, size), dtype=np.int32)
+
+
+def smooth(image: np.ndarray, sigma: float = DEFAULT_SIGMA) -> np.ndarray:
+    """Eq. (1): ``I_s = exp(−f_d(I)² / σ²)``, ``f_d`` the exact Euclidean distance to the nearest event pixel.
+
+    Parameters
+    ----------
+    image : ndarray, shape (size, size)
+        Occupancy (nonzero = event pixel); must hold at least one event pixel.
+    sigma : float
+        In frame pixels.
+
+    Returns
+    -------
+    ndarray, float32, same shape; 1 on event pixels.
+    """
+    size = image.shape[0]
+    if image.ndim != 2 or image.shape[1] != size:
+        raise ValueError(f"expected a square image, got shape {image.shape}")
+    ft = ndi.distance_transform_edt(image == 0, return_distances=False, return_indices=True)
+    d = ft - _grid_indices(size)
+    d2 = d[0] * d[0] + d[1] * d[1]  # integer squared distances: a table look-up replaces sqrt and exp
+    return _gauss_lut(size, float(sigma))[d2]
+
+
+def frame_centroid(image: np.ndarray) -> tuple[float, float]:
+    """Mean pixel centre ``(u, v)`` of the event pixels of a frame ("the centroid of the events in I_s")."""
+    v, u = np.nonzero(image)
+    return float(u.mean()) + 0.5, float(v.mean()) + 0.5
+
+
+@lru_cache(maxsize=8)
+def _falloff(size: int, margin: int, sigma: float) -> np.ndarray:
+    out = np.maximum(np.maximum(margin - np.arange(size + 2 * margin), np.arange(size + 2 * margin) - (size + margin - 1)), 0)
+    d2 = out[:, None] ** 2 + out[None, :] ** 2
+    return np.exp(-d2 / (sigma * sigma)).astype(np.float32)
+
+
+@dataclass(frozen=True, eq=False)
+class Reflector:
+    """One window's extended I_s on the canvas, with the centroid (rounded to the half-pixel grid) at its
+    centre; reflects frame pixels about any axis through the centroid (see :func:`symmetry_curve`)."""
+
+    tables: PrstTables
+    canvas: np.ndarray  # flat, float32
+    parity: int
+    offset: tuple[int, int]  # canvas index of frame pixel (0, 0): (ou, ov)
+    centre: tuple[float, float]  # (cu, cv), frame coordinates
+
+    def reflect(self, angles_deg: np.ndarray) -> np.ndarray:
+        """``Γ_θ(I_s)`` on the frame for each angle: (len(angles), size, size), nearest pixel."""
+        t = self.tables
+        k, n = t.canvas, t.size
+        rm = _reflection_matrices(np.asarray(angles_deg, dtype=np.float64))
+        c = np.arange(n, dtype=np.float64) + 0.5
+        ru = (c - self.centre[0])[None, None, :]
+        rv = (c - self.centre[1])[None, :, None]
+        ccu, ccv = _canvas_centre(k, self.parity)
+        qu = np.floor(ccu + rm[:, 0, 0, None, None] * ru + rm[:, 0, 1, None, None] * rv).astype(np.intp)
+        qv = np.floor(ccv + rm[:, 1, 0, None, None] * ru + rm[:, 1, 1, None, None] * rv).astype(np.intp)
+        return self.canvas.take(np.clip(qv, 0, k - 1) * k + np.clip(qu, 0, k - 1))
+
+
+def make_reflector(
+    smoothed: np.ndarray,
+    centroid: tuple[float, float],
+    sigma: float = DEFAULT_SIGMA,
+    n_axes: int = DEFAULT_N_AXES,
+    margin: int = DEFAULT_MARGIN,
+) -> Reflector:
+    """Place the extended I_s on the canvas so that the centroid (rounded to the half-pixel grid) is its centre.
+
+    Beyond the frame, I_s continues as its border value times ``exp(−δ²/σ²)``, δ the distance out of the frame
+    (a lower bound of the true distance to the nearest event, exact where that event lies straight inwards):
+    the paper's eq. (1) is defined on the whole plane, and a reflection must not fall off a 60-pixel frame
+    that the object fills by construction.
+    """
+    size = smoothed.shape[0]
+    t = prst_tables(size, n_axes, margin)
+    k = t.canvas
+    tu, tv = int(round(2 * centroid[0])), int(round(2 * centroid[1]))
+    parity = tu % 2 + 2 * (tv % 2)
+    cu, cv = tu / 2.0, tv / 2.0
+    ccu, ccv = _canvas_centre(k, parity)
+    ou, ov = int(round(ccu - cu)), int(round(ccv - cv))
+    ext = np.pad(smoothed, margin, mode="edge") * _falloff(size, margin, float(sigma))
+    canvas = np.zeros(k * k, dtype=np.float32)
+    canvas.reshape(k, k)[ov - margin : ov + size + margin, ou - margin : ou + size + margin] = ext
+    return Reflector(tables=t, canvas=canvas, parity=parity, offset=(ou, ov), centre=(cu, cv))
+
+
+def symmetry_curve(
+    smoothed: np.ndarray,
+    centroid: tuple[float, float],
+    n_axes: int = DEFAULT_N_AXES,
+    sigma: float = DEFAULT_SIGMA,
+    margin: int = DEFAULT_MARGIN,
+) -> tuple[np.ndarray, np.ndarray, Reflector]:
+    """Eq. (2) for every axis at once, summed over a disc around the centroid.
+
+    ``S(θ) = Σ_D I_s · Γ_θ(I_s) / Σ_D I_s²`` over the disc D of the tables' radius around the (half-pixel
+    rounded) centroid, I_s extended beyond the frame (:func:`make_reflector`). A disc is mapped onto itself by
+    every reflection through its centre, so S ≤ 1 with equality for a mirror-symmetric image, and no axis is
+    favoured by the frame's square shape (over the square frame itself, S leans towards 0°, ±45° and 90°).
+
+    The axes θ and θ + 90° share one gather: reflecting about θ + 90° is reflecting about θ after a point
+    inversion through the centre, and the disc is point-symmetric, so
+    ``Σ_D I_s(p) Γ_{θ+90}(p) = Σ_D I_s(2c − q) Γ_θ(q)``.
+
+    Returns
+    -------
+    axes_deg : ndarray, shape (n_axes,)
+    symmetry : ndarray, shape (n_axes,)
+    reflector : Reflector
+        Gives ``Γ_θ(I_s)`` on the frame for the mirror matrices.
+    """
+    ref = make_reflector(smoothed, centroid, sigma, n_axes, margin)
+    t = ref.tables
+    p = ref.parity
+    f = ref.canvas.take(t.disc[p])
+    g = ref.canvas.take(t.maps[p])  # (n_half, n_disc)
+    den = float(f @ f)
+    if len(t.maps[p]) == n_axes:
+        sym = (g @ f) / den
+    else:
+        j = ref.canvas.take(t.inverse[p])
+        sym = np.concatenate([g @ f, g @ j]) / den
+    return t.axes_deg, sym.astype(np.float64), ref
+
+
+def symmetry_curve_reference(
+    smoothed: np.ndarray,
+    centroid: tuple[float, float],
+    axes_deg: np.ndarray,
+    sigma: float = DEFAULT_SIGMA,
+    margin: int = DEFAULT_MARGIN,
+    radius: float | None = None,
+    order: int = 1,
+) -> np.ndarray:
+    """The straightforward eq. (2): reflect the extended I_s with ``scipy.ndimage.affine_transform`` once per
+    axis and sum over the same disc as :func:`symmetry_curve`. Slow; for tests and the speed benchmark."""
+    size = smoothed.shape[0]
+    if radius is None:
+        radius = size / np.sqrt(2.0) + 2.0
+    cu, cv = round(2 * centroid[0]) / 2.0, round(2 * centroid[1]) / 2.0
+    ext = (np.pad(smoothed, margin, mode="edge") * _falloff(size, margin, float(sigma))).astype(np.float64)
+    # a canvas big enough for the whole disc, the extended frame at its centre
+    pad = int(np.ceil(radius)) + 2
+    big = np.pad(ext, pad)
+    eu, ev = cu + margin + pad, cv + margin + pad  # the centroid in big's (u, v) coordinates
+    centres = np.arange(big.shape[0], dtype=np.float64) + 0.5
+    ru, rv = np.meshgrid(centres - eu, centres - ev)
+    disc = ru * ru + rv * rv <= radius * radius
+    centre_idx = np.array([ev - 0.5, eu - 0.5])  # index space (row, col) = (v, u); a centre is at index + 0.5
+    out = np.empty(len(axes_deg))
+    for i, a in enumerate(np.radians(np.asarray(axes_deg, dtype=np.float64))):
+        c, s = np.cos(a), np.sin(a)
+        r = np.array([[2 * c * c - 1, -2 * s * c], [-2 * s * c, 2 * s * s - 1]])  # R in (v, u) order
+        refl = ndi.affine_transform(big, r, offset=centre_idx - r @ centre_idx, order=order, mode="constant")
+        out[i] = float((big * refl)[disc].sum())
+    return out / float((big * big)[disc].sum())
+
+
+def local_maxima(values: np.ndarray) -> np.ndarray:
+    """Indices of the circular local maxima of ``values`` (a plateau counts once, at its first index).
+
+    A constant curve has no maxima; the caller then falls back to the global maximum.
+    """
+    prev = np.roll(values, 1)
+    nxt = np.roll(values, -1)
+    return np.flatnonzero((values > prev) & (values >= nxt))
+
+
+def _sobel(stack: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Sobel gradients (d/du, d/dv) of a (K, n, n) stack. The border is replicated: the object touches the
+    frame's edges (the box is fitted to it), and zero padding would add a false edge all around."""
+    p = np.pad(stack, ((0, 0), (1, 1), (1, 1)), mode="edge")
+    # smooth across, differentiate along
+    sv = p[:, :-2, :] + 2 * p[:, 1:-1, :] + p[:, 2:, :]  # [1 2 1] along v
+    gu = sv[:, :, 2:] - sv[:, :, :-2]
+    su = p[:, :, :-2] + 2 * p[:, :, 1:-1] + p[:, :, 2:]  # [1 2 1] along u
+    gv = su[:, 2:, :] - su[:, :-2, :]
+    return gu, gv
+
+
+def edge_scores(mirrors: np.ndarray, angles_deg: np.ndarray) -> np.ndarray:
+    """The Sobel edge check's score of each mirror matrix: the share of its gradient energy across the axis.
+
+    The paper applies "a Sobel vertical edge detector" to ``W_k`` (vertical = along the axis) "with a fixed
+    threshold to eliminate cases where edges parallel to the symmetry axis have insufficient events". Here the
+    Sobel gradient is steered to the axis normal ``n`` instead of rotating W_k: an edge parallel to the axis
+    has its gradient along ``n``. The score is ``Σ (∇W·n)² / Σ |∇W|²`` in [0, 1]: 1 when every edge runs
+    along the axis (the sides of a pen about its long axis), 0 when every edge crosses it, 0.5 for edges at
+    45° or an even mix.
+    """
+    gu, gv = _sobel(mirrors)
+    th = np.radians(np.asarray(angles_deg, dtype=np.float64))[:, None, None]
+    gn = gu * np.cos(th) + gv * np.sin(th)
+    total = (gu * gu + gv * gv).sum(axis=(1, 2))
+    across = (gn * gn).sum(axis=(1, 2))
+    return np.where(total > 0, across / np.maximum(total, 1e-30), 0.0)
+
+
+def weighted_distances(mirrors: np.ndarray, angles_deg: np.ndarray, centre: tuple[float, float]) -> np.ndarray:
+    """Eq. (4): ``W_D = Σ W · Dist / Σ W`` per mirror matrix, Dist the pixel centre's distance from the axis."""
+    size = mirrors.shape[-1]
+    c = np.arange(size, dtype=np.float64) + 0.5
+    th = np.radians(np.asarray(angles_deg, dtype=np.float64))
+    du = (c - centre[0])[None, None, :] * np.cos(th)[:, None, None]
+    dv = (c - centre[1])[None, :, None] * np.sin(th)[:, None, None]
+    dist = np.abs(du + dv)
+    w = mirrors.astype(np.float64)
+    den = w.sum(axis=(1, 2))
+    return np.where(den > 0, (w * dist).sum(axis=(1, 2)) / np.maximum(den, 1e-30), np.inf)
+
+
+def refine_peak(values: np.ndarray, i: int) -> float:
+    """Sub-grid offset (in grid steps, within ±0.5) of the peak at ``i`` from a parabola through its neighbours
+    (circular); 0 where the three points do not bend down."""
+    n = len(values)
+    y0, y1, y2 = float(values[(i - 1) % n]), float(values[i]), float(values[(i + 1) % n])
+    den = y0 - 2.0 * y1 + y2
+    if not den < 0.0:
+        return 0.0
+    return float(np.clip(0.5 * (y0 - y2) / den, -0.5, 0.5))
