@@ -70,3 +70,21 @@ def test_config_is_checked():
         PipelineConfig(orientation="cnn")
     with pytest.raises(ValueError):
         PipelineConfig(min_windows=6, fuse_windows=5)
+
+
+def test_paced_replay_keeps_every_event_and_waits_for_event_time():
+    from dvsgrasp.events import make_events
+    from dvsgrasp.pipeline import paced
+
+    t = np.arange(0, 10_000, 10)  # 10 ms of events
+    ev = make_events(t, t % 128, 0, 1)
+    now = [0.0]
+    slept = []
+
+    def sleep(s):
+        slept.append(s)
+        now[0] += s
+
+    parts = list(paced([ev[:400], ev[400:]], speed=2.0, clock=lambda: now[0], sleep=sleep))
+    np.testing.assert_array_equal(np.concatenate(parts), ev)
+    assert now[0] == pytest.approx((t[-1] - t[0]) / 1e6 / 2.0)  # half the event time at speed 2

@@ -26,10 +26,9 @@ from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
 
 from .errors import DvsGraspError
+from .grasp import GRASPS
 
 __all__ = ["HandController", "HandCommand", "SimulatedHand", "UdpHand", "parse_address"]
-
-GRASP_NAMES = ("power", "pinch", "tripod")
 
 
 @runtime_checkable
@@ -63,8 +62,8 @@ def _check_command(kind: str, value: Any) -> Any:
         if not -90.0 <= angle < 90.0:
             raise ValueError(f"rotate_wrist: angle_deg {angle} outside [-90, 90)")
         return round(angle, 3)
-    if value not in GRASP_NAMES:
-        raise ValueError(f"set_grasp: unknown grasp {value!r}, expected one of {GRASP_NAMES}")
+    if value not in GRASPS:
+        raise ValueError(f"set_grasp: unknown grasp {value!r}, expected one of {GRASPS}")
     return value
 
 

@@ -16,6 +16,7 @@ Memory is bounded: at most one partial window is buffered, whatever the stream's
 from __future__ import annotations
 
 import math
+import time
 from collections import deque
 from dataclasses import asdict, dataclass, field
 from typing import Any, Callable, Iterable, Iterator, Sequence
@@ -33,9 +34,10 @@ __all__ = [
     "Pipeline",
     "StreamStats",
     "axis_mean",
+    "paced",
 ]
 
-GRASPS = ("power", "pinch", "tripod")
+from .grasp import GRASPS
 
 
 def axis_mean(angles_deg: Sequence[float], weights: Sequence[float] | None = None) -> tuple[float, float]:
@@ -271,9 +273,9 @@ class Pipeline:
     def _make_filter(self) -> Any:
         if not self.config.noise_filter:
             return None
-        from .windows import StreamingBackgroundActivityFilter
+        from .windows import BackgroundActivityFilter
 
-        return StreamingBackgroundActivityFilter(self.sensor_size)
+        return BackgroundActivityFilter(self.sensor_size)
 
     def _decide_window(self, events: np.ndarray) -> WindowDecision:
         from .grasp import grasp_input
@@ -381,3 +383,37 @@ class Pipeline:
         """Feed every chunk and yield each window's decision as it completes."""
         for chunk in chunks:
             yield from self.feed(chunk)
+
+
+def paced(
+    chunks: Iterable[Recording | np.ndarray],
+    speed: float = 1.0,
+    slice_us: int = 1000,
+    clock: Callable[[], float] = time.perf_counter,
+    sleep: Callable[[float], None] = time.sleep,
+) -> Iterator[np.ndarray]:
+    """Replay recorded chunks at the recording's own pace (``speed`` × real time).
+
+    Each chunk is cut into slices of ``slice_us`` of event time, and a slice is released no earlier than
+    its last event's time after the first event (scaled by ``1 / speed``), as a live camera would deliver it.
+    """
+    start_wall = None
+    start_t = 0
+    for chunk in chunks:
+        ev = chunk.events if isinstance(chunk, Recording) else chunk
+        if not len(ev):
+            continue
+        if start_wall is None:
+            start_wall, start_t = clock(), int(ev["t"][0])
+        edges = np.searchsorted(ev["t"], np.arange(int(ev["t"][0]) + slice_us, int(ev["t"][-1]) + slice_us, slice_us))
+        lo = 0
+        for hi in (*edges.tolist(), len(ev)):
+            if hi <= lo:
+                continue
+            part = ev[lo:hi]
+            due = start_wall + (int(part["t"][-1]) - start_t) / 1e6 / speed
+            wait = due - clock()
+            if wait > 0:
+                sleep(wait)
+            yield part
+            lo = hi

@@ -1,0 +1,109 @@
+"""``dvsgrasp run`` / ``demo`` / ``bench``: the pipeline on files, on the embedded sample, and timed."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from ..errors import DvsGraspError
+
+
+def _classifier(kind: str, model_dir: str | None) -> Any:
+    from ..grasp import load_model
+
+    return load_model(model_dir, classifier=kind)
+
+
+def _config(args: argparse.Namespace) -> Any:
+    from ..pipeline import PipelineConfig
+
+    return PipelineConfig(n_events=args.window, orientation=args.orientation)
+
+
+def _add_common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--window", type=int, default=2000, metavar="N", help="events per window (default 2000)")
+    p.add_argument("--orientation", choices=("prst", "pca"), default="prst", help="orientation method")
+    p.add_argument("--classifier", choices=("cnn", "knn"), default="cnn", help="grasp classifier")
+    p.add_argument("--model", metavar="MODEL_DIR", help="model directory (default: the shipped model)")
+
+
+def _print_window(file: str, w: Any, as_json: bool) -> None:
+    if as_json:
+        print(json.dumps({"file": file, **w.to_json()}), flush=True)
+        return
+    angle = "   --  " if w.angle_deg is None else f"{w.angle_deg:+7.1f}"
+    scores = " ".join(f"{g}={s:.2f}" for g, s in w.scores.items()) or "(no orientation)"
+    print(f"  window {w.window:4d}  t={w.t_start_us / 1e6:9.3f}s  angle {angle} deg  "
+          f"grasp {w.grasp or '-':6s}  {scores}", flush=True)
+
+
+def run_file(path: str, model: Any, config: Any, hand: Any = None, realtime: bool = False,
+             on_window: Any = None) -> tuple[Any, Any]:
+    """Run the pipeline over one file; return (final Decision, stats). ``on_window(w)`` sees every window."""
+    from ..io import iter_chunks
+    from ..pipeline import Pipeline, paced
+
+    chunks = iter_chunks(path)
+    first = next(chunks, None)
+    if first is None:
+        raise DvsGraspError(f"{path}: no events")
+    pipe = Pipeline(first.sensor_size, config=config, model=model, hand=hand)
+
+    def all_chunks():
+        yield first
+        yield from chunks
+
+    source = paced(all_chunks()) if realtime else all_chunks()
+    for w in pipe.run(source):
+        if on_window is not None:
+            on_window(w)
+    return pipe.finish(), pipe.stats
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from ..hand import SimulatedHand, UdpHand
+
+    model = _classifier(args.classifier, args.model)
+    config = _config(args)
+    hand = UdpHand(args.udp) if args.udp else SimulatedHand()
+    status = 0
+    for path in args.files:
+        if not args.json:
+            print(f"{path}:")
+        try:
+            decision, stats = run_file(path, model, config, hand, args.realtime,
+                                       on_window=lambda w, p=path: _print_window(p, w, args.json))
+        except DvsGraspError as exc:  # one bad file must not stop the others
+            print(f"dvsgrasp: error: {exc}", file=sys.stderr)
+            status = 1
+            continue
+        if args.json:
+            print(json.dumps({"file": path, "decision": decision.to_json(), "stats": stats.to_json()}), flush=True)
+        elif decision.issued:
+            print(f"  -> rotate wrist to {decision.angle_deg:+.1f} deg, grasp {decision.grasp} "
+                  f"(confidence {decision.confidence:.2f}, windows {decision.windows[0]}-{decision.windows[-1]})")
+        else:
+            print(f"  -> no command: {decision.reason}")
+        if not args.json and (stats.dropped_invalid or stats.dropped_noise):
+            print(f"  events: {stats.received} received, {stats.used} used, {stats.dropped_noise} noise, "
+                  f"{stats.dropped_invalid} invalid dropped, {stats.pending} in the last partial window")
+    if isinstance(hand, UdpHand):
+        if hand.failed:
+            print(f"dvsgrasp: warning: {hand.failed} of {hand.failed + hand.sent} UDP commands failed", file=sys.stderr)
+        hand.close()
+    return status
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("run", help="orientation and grasp per window, and the fused hand command per file",
+                       description="Run the real-time pipeline over event files: one decision per window, then one "
+                       "hand command per file (or the reason it abstained).")
+    p.add_argument("files", nargs="+", metavar="FILE")
+    _add_common(p)
+    p.add_argument("--realtime", action="store_true", help="replay at the recording's own pace")
+    p.add_argument("--udp", metavar="HOST:PORT", help="send the hand commands as JSON over UDP")
+    p.add_argument("--json", action="store_true", help="one JSON line per window, then one per file")
+    p.set_defaults(func=cmd_run)
