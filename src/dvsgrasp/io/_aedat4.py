@@ -24,7 +24,7 @@ import numpy as np
 
 from ..errors import CorruptDataError, FormatError
 from ..events import EVENT_DTYPE, Recording
-from ._common import check_order, warn_truncated
+from ._common import FATAL, check_order, warn_truncated
 
 __all__ = ["read", "iter_chunks"]
 
@@ -42,9 +42,9 @@ def _decoder(path: str) -> Any:
         raise FormatError(f"{path}: expected '#!AER-DAT4.0' at byte 0")
     try:
         return aedat.Decoder(path)
-    except FileNotFoundError:
+    except (FileNotFoundError, *FATAL):
         raise
-    except Exception as exc:  # the library's own errors are RuntimeError/OSError/ValueError
+    except BaseException as exc:  # RuntimeError/OSError/ValueError, or a Rust panic (a BaseException)
         raise CorruptDataError(f"{path}: AEDAT 4 header cannot be decoded ({exc})") from None
 
 
@@ -68,14 +68,27 @@ def _packet_ends(path: str) -> list[int]:
     return ends
 
 
+def _streams(dec: Any, path: str) -> dict[int, dict[str, Any]]:
+    try:
+        streams = dec.id_to_stream()
+        return {int(k): dict(v) for k, v in streams.items()}
+    except FATAL:
+        raise
+    except BaseException as exc:
+        raise CorruptDataError(f"{path}: AEDAT 4 stream table cannot be decoded ({exc})") from None
+
+
 def iter_chunks(path: str, chunk_events: int) -> Iterator[Recording]:
     dec = _decoder(path)
-    streams = dec.id_to_stream()
+    streams = _streams(dec, path)
     ev_ids = sorted(k for k, v in streams.items() if v.get("type") == "events")
     if not ev_ids:
         raise FormatError(f"{path}: AEDAT 4 file without an event stream (streams: {streams})")
     sid = ev_ids[0]
-    w, h = int(streams[sid]["width"]), int(streams[sid]["height"])
+    try:
+        w, h = int(streams[sid]["width"]), int(streams[sid]["height"])
+    except (KeyError, TypeError, ValueError):
+        raise CorruptDataError(f"{path}: event stream {sid} has no valid width/height") from None
     if not (0 < w <= 1 << 15 and 0 < h <= 1 << 15):
         raise CorruptDataError(f"{path}: event stream size {w}x{h} is not plausible")
     meta = {"stream_id": sid, "streams": {int(k): dict(v) for k, v in streams.items()}}
@@ -90,7 +103,9 @@ def iter_chunks(path: str, chunk_events: int) -> Iterator[Recording]:
             packet = next(it)
         except StopIteration:
             break
-        except Exception as exc:
+        except FATAL:
+            raise
+        except BaseException as exc:
             ends = _packet_ends(path)
             size = os.path.getsize(path)
             if len(ends) <= n_packets + 1 and (not ends or ends[-1] < size):
@@ -134,7 +149,7 @@ def read(path: str) -> Recording:
     parts = list(iter_chunks(path, 1 << 22))
     if not parts:
         dec = _decoder(path)
-        streams = dec.id_to_stream()
+        streams = _streams(dec, path)
         ev_ids = sorted(k for k, v in streams.items() if v.get("type") == "events")
         sid = ev_ids[0]
         return Recording(np.zeros(0, EVENT_DTYPE), int(streams[sid]["width"]), int(streams[sid]["height"]),

@@ -21,6 +21,11 @@ __all__ = [
 ]
 
 
+#: Exceptions a Python program must never swallow; everything else a third-party decoder raises
+#: (including pyo3's PanicException, a BaseException) becomes a CorruptDataError.
+FATAL = (KeyboardInterrupt, SystemExit, GeneratorExit, MemoryError)
+
+
 def fspath(path: "str | os.PathLike[str]") -> str:
     return os.fspath(path)
 

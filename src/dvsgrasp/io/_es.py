@@ -23,7 +23,7 @@ import numpy as np
 
 from ..errors import CorruptDataError, FormatError
 from ..events import EVENT_DTYPE, Recording
-from ._common import check_order
+from ._common import FATAL, check_order
 
 __all__ = ["read"]
 
@@ -52,9 +52,9 @@ def read(path: str) -> Recording:
         stream: Any = faery.events_stream_from_file(path)
         w, h = (int(v) for v in stream.dimensions())
         arr = stream.to_array()
-    except FileNotFoundError:
+    except (FileNotFoundError, *FATAL):
         raise
-    except Exception as exc:
+    except BaseException as exc:  # a Rust panic is a BaseException
         raise CorruptDataError(f"{path}: Event Stream cannot be decoded ({exc})") from None
     if len(arr) and (int(arr["x"].max()) >= w or int(arr["y"].max()) >= h):
         bad = (arr["x"] >= w) | (arr["y"] >= h)

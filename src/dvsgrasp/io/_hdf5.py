@@ -13,7 +13,7 @@ from typing import Any, Iterator
 
 import numpy as np
 
-from ..errors import CorruptDataError, FormatError
+from ..errors import CorruptDataError, DvsGraspError, FormatError
 from ..events import EVENT_DTYPE, Recording, make_events
 from ._common import check_bounds, check_order
 
@@ -98,6 +98,16 @@ def _slice(cols: dict[str, Any], s: int, e: int, path: str) -> np.ndarray:
 
 
 def iter_chunks(path: str, chunk_events: int) -> Iterator[Recording]:
+    try:
+        yield from _iter_chunks(path, chunk_events)
+    except (DvsGraspError, FileNotFoundError):
+        raise
+    except (OSError, RuntimeError, KeyError, ValueError, TypeError, AttributeError, IndexError) as exc:
+        # h5py reports a damaged file from wherever it first trips over it
+        raise CorruptDataError(f"{path}: damaged HDF5 file: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}") from None
+
+
+def _iter_chunks(path: str, chunk_events: int) -> Iterator[Recording]:
     with _open(path) as f:
         cols = _columns(f, path)
         n = cols["t"].shape[0]
@@ -125,9 +135,14 @@ def iter_chunks(path: str, chunk_events: int) -> Iterator[Recording]:
 def read(path: str) -> Recording:
     chunks = list(iter_chunks(path, 1 << 22))
     if not chunks:
-        with _open(path) as f:
-            _columns(f, path)
-            w, h = _sensor(f, path) or (0, 0)
+        try:
+            with _open(path) as f:
+                _columns(f, path)
+                w, h = _sensor(f, path) or (0, 0)
+        except (DvsGraspError, FileNotFoundError):
+            raise
+        except (OSError, RuntimeError, KeyError, ValueError, TypeError, AttributeError, IndexError) as exc:
+            raise CorruptDataError(f"{path}: damaged HDF5 file: {exc}") from None
         return Recording(np.zeros(0, EVENT_DTYPE), w, h, format="hdf5", path=path)
     ev = chunks[0].events if len(chunks) == 1 else np.concatenate([c.events for c in chunks])
     return chunks[0].with_events(ev)

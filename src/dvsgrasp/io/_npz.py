@@ -9,12 +9,14 @@ column's ``.npy`` member is read a slice at a time (``allow_pickle`` is never us
 from __future__ import annotations
 
 import json
+import struct
 import zipfile
+import zlib
 from typing import Any, Iterator
 
 import numpy as np
 
-from ..errors import CorruptDataError, FormatError
+from ..errors import CorruptDataError, DvsGraspError, FormatError
 from ..events import EVENT_DTYPE, Recording, make_events
 from ._common import check_bounds, check_order
 
@@ -128,7 +130,20 @@ def _sensor(zf: zipfile.ZipFile, names: list[str], path: str) -> tuple[int, int]
     return None
 
 
-def iter_chunks(path: str, chunk_events: int, _whole: bool = False) -> Iterator[Recording]:
+_DAMAGE = (zipfile.BadZipFile, zlib.error, OSError, EOFError, ValueError, KeyError, TypeError, NotImplementedError,
+           struct.error, IndexError, SyntaxError, UnicodeDecodeError)
+
+
+def iter_chunks(path: str, chunk_events: int) -> Iterator[Recording]:
+    try:
+        yield from _iter_chunks(path, chunk_events)
+    except (DvsGraspError, FileNotFoundError):
+        raise
+    except _DAMAGE as exc:  # a damaged archive trips zipfile/zlib/numpy wherever it is first touched
+        raise CorruptDataError(f"{path}: damaged .npz archive: {exc}") from None
+
+
+def _iter_chunks(path: str, chunk_events: int) -> Iterator[Recording]:
     with _open(path) as zf:
         names = [n[:-4] for n in zf.namelist() if n.endswith(".npy")]
         cols, packed, meta = _layout(zf, path)
@@ -191,10 +206,15 @@ def _fields(arr: np.ndarray, path: str) -> dict[str, np.ndarray]:
 def read(path: str) -> Recording:
     chunks = list(iter_chunks(path, 1 << 22))
     if not chunks:
-        with _open(path) as zf:
-            names = [n[:-4] for n in zf.namelist() if n.endswith(".npy")]
-            _, _, meta = _layout(zf, path)
-            w, h = _sensor(zf, names, path) or (0, 0)
+        try:
+            with _open(path) as zf:
+                names = [n[:-4] for n in zf.namelist() if n.endswith(".npy")]
+                _, _, meta = _layout(zf, path)
+                w, h = _sensor(zf, names, path) or (0, 0)
+        except (DvsGraspError, FileNotFoundError):
+            raise
+        except _DAMAGE as exc:
+            raise CorruptDataError(f"{path}: damaged .npz archive: {exc}") from None
         return Recording(np.zeros(0, EVENT_DTYPE), w, h, format="npz", meta=meta, path=path)
     ev = chunks[0].events if len(chunks) == 1 else np.concatenate([c.events for c in chunks])
     return chunks[0].with_events(ev)
