@@ -93,26 +93,38 @@ class RoiFrame:
         return np.asarray(u) / self.scale + self.origin[0], np.asarray(v) / self.scale_y + self.origin[1]
 
 
-def _side_edges(coord: np.ndarray, centre: float, fraction: float) -> tuple[int, int]:
-    """Lower and upper box edge (inclusive pixel indices) enclosing ``fraction`` of each side's events."""
-    s = np.sort(coord)
-    centres = s + 0.5
-    n_low = int(np.searchsorted(centres, centre, side="right"))  # pixel centre <= centroid
-    n_high = len(s) - int(np.searchsorted(centres, centre, side="left"))  # pixel centre >= centroid
+def _side_edges(counts: np.ndarray, centre: float, fraction: float) -> tuple[int, int]:
+    """Lower and upper box edge (inclusive pixel indices) enclosing ``fraction`` of each side's events.
+
+    ``counts[i]`` is the number of events in pixel column (or row) ``i``; pixel ``i``'s centre is ``i + 0.5``.
+    Events whose pixel centre lies on the centroid count on both sides.
+    """
+    cum = np.cumsum(counts)
+    n = int(cum[-1])
+    split_lo = int(np.floor(centre - 0.5))  # last pixel with centre <= centroid
+    split_hi = int(np.ceil(centre - 0.5))  # first pixel with centre >= centroid
+    n_low = int(cum[split_lo]) if split_lo >= 0 else 0
+    n_high = n - (int(cum[split_hi - 1]) if split_hi >= 1 else 0)
     k_low = max(1, int(np.ceil(fraction * n_low - 1e-9)))
     k_high = max(1, int(np.ceil(fraction * n_high - 1e-9)))
-    lo = int(s[n_low - k_low]) if n_low else int(np.floor(centre))
-    hi = int(s[len(s) - n_high + k_high - 1]) if n_high else int(np.floor(centre))
+    # lo: the largest i with (events in [i, split_lo]) >= k_low, i.e. cum[i-1] <= n_low - k_low
+    lo = int(np.searchsorted(cum, n_low - k_low, side="right")) if n_low else split_hi
+    # hi: the smallest i with (events in [split_hi, i]) >= k_high, i.e. cum[i] >= n - n_high + k_high
+    hi = int(np.searchsorted(cum, n - n_high + k_high, side="left")) if n_high else split_lo
     return lo, hi
 
 
 def roi_box(x: np.ndarray, y: np.ndarray, fraction: float = DEFAULT_ROI_FRACTION) -> tuple[tuple[int, int, int, int], tuple[float, float]]:
     """The box ``(x0, y0, x1, y1)`` (inclusive) enclosing ``fraction`` of the events on every side of their
-    centroid, and the centroid ``(cx, cy)`` (mean pixel centre). ``x``, ``y`` must not be empty."""
-    cx = float(np.mean(x)) + 0.5
-    cy = float(np.mean(y)) + 0.5
-    x0, x1 = _side_edges(x, cx, fraction)
-    y0, y1 = _side_edges(y, cy, fraction)
+    centroid, and the centroid ``(cx, cy)`` (mean pixel centre). ``x``, ``y`` must not be empty; negative
+    coordinates are not allowed."""
+    cx_counts = np.bincount(x)
+    cy_counts = np.bincount(y)
+    n = len(x)
+    cx = float(cx_counts @ np.arange(len(cx_counts))) / n + 0.5
+    cy = float(cy_counts @ np.arange(len(cy_counts))) / n + 0.5
+    x0, x1 = _side_edges(cx_counts, cx, fraction)
+    y0, y1 = _side_edges(cy_counts, cy, fraction)
     return (x0, y0, x1, y1), (cx, cy)
 
 

@@ -26,6 +26,7 @@ from ._prst import (
     DEFAULT_MARGIN,
     DEFAULT_N_AXES,
     DEFAULT_SIGMA,
+    DEFAULT_STRIDE,
     edge_scores,
     frame_centroid,
     local_maxima,
@@ -77,6 +78,7 @@ def estimate_orientation(
     sigma: float = DEFAULT_SIGMA,
     n_axes: int = DEFAULT_N_AXES,
     margin: int = DEFAULT_MARGIN,
+    stride: int = DEFAULT_STRIDE,
     edge_threshold: float = DEFAULT_EDGE_THRESHOLD,
     refine: bool = True,
     noise_filter: Any = DEFAULT_NOISE_FILTER,
@@ -103,6 +105,8 @@ def estimate_orientation(
         Axes over 180° (36: 5° apart).
     margin : int
         Frame pixels by which I_s is extended beyond the frame for the reflections (ours; 0 = the frame only).
+    stride : int
+        Sample step of the S sum over the disc (2: a quarter of the pixels; 1: all).
     edge_threshold : float
         The Sobel edge check passes a candidate whose mirror matrix has at least this share of its gradient
         energy across the axis (:func:`~dvsgrasp.orientation._prst.edge_scores`). When no candidate passes,
@@ -182,13 +186,13 @@ def estimate_orientation(
         return unreliable("fewer than two event pixels in the frame", n_used=n_used, roi=roi, eigenvalues=eig)
     smoothed = smooth(image, sigma)
     centroid = frame_centroid(image)
-    axes, sym, reflector = symmetry_curve(smoothed, centroid, n_axes, sigma, margin)
+    axes, sym, reflector = symmetry_curve(smoothed, centroid, n_axes, sigma, margin, stride)
     centre = reflector.centre
     cand = local_maxima(sym)
     if len(cand) == 0:  # a flat S (a disc): every axis is as good; take the first maximum
         cand = np.array([int(np.argmax(sym))])
     cand_deg = axes[cand]
-    mirrors = smoothed[None, :, :] * reflector.reflect(cand_deg)
+    mirrors = smoothed[None, :, :] * reflector.reflect_axes(cand)
     scores = edge_scores(mirrors, cand_deg)
     ok = scores >= edge_threshold
     wd = weighted_distances(mirrors, cand_deg, centre)

@@ -60,6 +60,8 @@ DEFAULT_N_AXES = 36
 DEFAULT_EDGE_THRESHOLD = 0.5
 #: Frame pixels by which I_s is extended beyond the frame on every side, so reflections do not fall off it.
 DEFAULT_MARGIN = 14
+#: Sample step of the S sum over the disc (1 = every pixel).
+DEFAULT_STRIDE = 2
 
 
 @dataclass(frozen=True, eq=False)
@@ -79,11 +81,13 @@ class PrstTables:
     n_axes: int
     margin: int
     radius: float
+    stride: int
     canvas: int
     axes_deg: np.ndarray  # (n_axes,)
     disc: tuple[np.ndarray, ...]
     inverse: tuple[np.ndarray, ...]
     maps: tuple[np.ndarray, ...]
+    frame_maps: tuple[np.ndarray, ...]  # per parity (n_axes, canvas, canvas) int32: every canvas pixel reflected
 
 
 def _reflection_matrices(axes_deg: np.ndarray) -> np.ndarray:
@@ -99,11 +103,18 @@ def _canvas_centre(k: int, parity: int) -> tuple[float, float]:
 
 @lru_cache(maxsize=8)
 def prst_tables(
-    size: int, n_axes: int = DEFAULT_N_AXES, margin: int = DEFAULT_MARGIN, radius: float | None = None
+    size: int,
+    n_axes: int = DEFAULT_N_AXES,
+    margin: int = DEFAULT_MARGIN,
+    radius: float | None = None,
+    stride: int = DEFAULT_STRIDE,
 ) -> PrstTables:
     """Tables for a ``size × size`` frame and ``n_axes`` axes from −90°, ``180 / n_axes`` apart.
 
     ``radius`` (frame pixels) of the disc over which S is summed defaults to the frame's half diagonal + 2.
+    ``stride`` 2 sums S over every second pixel of the disc in u and v (a lattice symmetric about the centre,
+    the reflected values still read at full resolution): I_s varies over σ = 10 pixels, so the sum changes by
+    well under 1 % and the work by a factor of four.
     """
     if radius is None:
         radius = size / np.sqrt(2.0) + 2.0
@@ -111,12 +122,17 @@ def prst_tables(
     axes = -90.0 + (180.0 / n_axes) * np.arange(n_axes)
     n_half = n_axes // 2 if n_axes % 2 == 0 else n_axes
     rm = _reflection_matrices(axes[:n_half])
+    rm_all = _reflection_matrices(axes)
     centres = np.arange(k, dtype=np.float64) + 0.5
-    discs, inverses, maps = [], [], []
+    discs, inverses, maps, frame_maps = [], [], [], []
     for parity in range(4):
         cu, cv = _canvas_centre(k, parity)
         ru, rv = np.meshgrid(centres - cu, centres - cv)  # [v, u]
         inside = ru * ru + rv * rv <= radius * radius
+        if stride > 1:
+            # keep |r| in {0, 2, 4, ...} (integer offsets) or {0.5, 2.5, ...} (half-integer): closed under inversion
+            inside &= (np.rint(np.abs(ru) - 0.5 * (1 - parity % 2)) % stride == 0)
+            inside &= (np.rint(np.abs(rv) - 0.5 * (1 - parity // 2)) % stride == 0)
         pv_i, pu_i = np.nonzero(inside)
         ru_d, rv_d = ru[inside], rv[inside]
         discs.append((pv_i * k + pu_i).astype(np.intp))
@@ -127,16 +143,21 @@ def prst_tables(
         qu = np.floor(cu + rm[:, 0, 0, None] * ru_d + rm[:, 0, 1, None] * rv_d).astype(np.intp)
         qv = np.floor(cv + rm[:, 1, 0, None] * ru_d + rm[:, 1, 1, None] * rv_d).astype(np.intp)
         maps.append(np.clip(qv, 0, k - 1) * k + np.clip(qu, 0, k - 1))
+        fu = np.floor(cu + rm_all[:, 0, 0, None, None] * ru + rm_all[:, 0, 1, None, None] * rv)
+        fv = np.floor(cv + rm_all[:, 1, 0, None, None] * ru + rm_all[:, 1, 1, None, None] * rv)
+        frame_maps.append((np.clip(fv, 0, k - 1) * k + np.clip(fu, 0, k - 1)).astype(np.int32))
     return PrstTables(
         size=size,
         n_axes=n_axes,
         margin=margin,
         radius=float(radius),
+        stride=int(stride),
         canvas=k,
         axes_deg=axes,
         disc=tuple(discs),
         inverse=tuple(inverses),
         maps=tuple(maps),
+        frame_maps=tuple(frame_maps),
     )
 
 
@@ -176,15 +197,26 @@ def smooth(image: np.ndarray, sigma: float = DEFAULT_SIGMA) -> np.ndarray:
 
 def frame_centroid(image: np.ndarray) -> tuple[float, float]:
     """Mean pixel centre ``(u, v)`` of the event pixels of a frame ("the centroid of the events in I_s")."""
-    v, u = np.nonzero(image)
-    return float(u.mean()) + 0.5, float(v.mean()) + 0.5
+    occ = image != 0
+    n = float(np.count_nonzero(occ))
+    c = np.arange(image.shape[0], dtype=np.float64) + 0.5
+    return float(occ.sum(axis=0) @ c) / n, float(occ.sum(axis=1) @ c[: image.shape[0]]) / n
 
 
 @lru_cache(maxsize=8)
 def _falloff(size: int, margin: int, sigma: float) -> np.ndarray:
-    out = np.maximum(np.maximum(margin - np.arange(size + 2 * margin), np.arange(size + 2 * margin) - (size + margin - 1)), 0)
+    """exp(−δ²/σ²) over the extended frame, δ the distance out of the frame (0 inside)."""
+    span = np.arange(size + 2 * margin)
+    out = np.maximum(np.maximum(margin - span, span - (size + margin - 1)), 0)
     d2 = out[:, None] ** 2 + out[None, :] ** 2
     return np.exp(-d2 / (sigma * sigma)).astype(np.float32)
+
+
+@lru_cache(maxsize=8)
+def _edge_index(size: int, margin: int) -> np.ndarray:
+    """Flat frame index of the nearest frame pixel for every pixel of the extended frame (edge padding)."""
+    span = np.clip(np.arange(size + 2 * margin) - margin, 0, size - 1)
+    return (span[:, None] * size + span[None, :]).astype(np.intp)
 
 
 @dataclass(frozen=True, eq=False)
@@ -198,18 +230,29 @@ class Reflector:
     offset: tuple[int, int]  # canvas index of frame pixel (0, 0): (ou, ov)
     centre: tuple[float, float]  # (cu, cv), frame coordinates
 
+    def reflect_axes(self, axis_index: np.ndarray) -> np.ndarray:
+        """``Γ_θ(I_s)`` on the frame for grid axes (indices into ``tables.axes_deg``): (len, size, size)."""
+        t = self.tables
+        ou, ov = self.offset
+        return self.canvas.take(t.frame_maps[self.parity][axis_index, ov : ov + t.size, ou : ou + t.size])
+
     def reflect(self, angles_deg: np.ndarray) -> np.ndarray:
-        """``Γ_θ(I_s)`` on the frame for each angle: (len(angles), size, size), nearest pixel."""
+        """``Γ_θ(I_s)`` on the frame for any angles: (len(angles), size, size), nearest pixel."""
         t = self.tables
         k, n = t.canvas, t.size
-        rm = _reflection_matrices(np.asarray(angles_deg, dtype=np.float64))
-        c = np.arange(n, dtype=np.float64) + 0.5
-        ru = (c - self.centre[0])[None, None, :]
-        rv = (c - self.centre[1])[None, :, None]
+        rm = _reflection_matrices(np.asarray(angles_deg, dtype=np.float64)).astype(np.float32)
+        c = np.arange(n, dtype=np.float32) + np.float32(0.5)
         ccu, ccv = _canvas_centre(k, self.parity)
-        qu = np.floor(ccu + rm[:, 0, 0, None, None] * ru + rm[:, 0, 1, None, None] * rv).astype(np.intp)
-        qv = np.floor(ccv + rm[:, 1, 0, None, None] * ru + rm[:, 1, 1, None, None] * rv).astype(np.intp)
-        return self.canvas.take(np.clip(qv, 0, k - 1) * k + np.clip(qu, 0, k - 1))
+        ru = (c - np.float32(self.centre[0]))[None, None, :]
+        rv = (c - np.float32(self.centre[1]))[None, :, None]
+        # canvas coordinates of the reflected pixel centres; the canvas rim is always empty, so clip
+        qu = (rm[:, 0, 0, None, None] * ru + (rm[:, 0, 1, None, None] * rv + np.float32(ccu))).astype(np.intp)
+        qv = (rm[:, 1, 0, None, None] * ru + (rm[:, 1, 1, None, None] * rv + np.float32(ccv))).astype(np.intp)
+        np.clip(qu, 0, k - 1, out=qu)
+        np.clip(qv, 0, k - 1, out=qv)
+        qv *= k
+        qv += qu
+        return self.canvas.take(qv)
 
 
 def make_reflector(
@@ -218,6 +261,7 @@ def make_reflector(
     sigma: float = DEFAULT_SIGMA,
     n_axes: int = DEFAULT_N_AXES,
     margin: int = DEFAULT_MARGIN,
+    stride: int = DEFAULT_STRIDE,
 ) -> Reflector:
     """Place the extended I_s on the canvas so that the centroid (rounded to the half-pixel grid) is its centre.
 
@@ -227,14 +271,14 @@ def make_reflector(
     that the object fills by construction.
     """
     size = smoothed.shape[0]
-    t = prst_tables(size, n_axes, margin)
+    t = prst_tables(size, n_axes, margin, None, stride)
     k = t.canvas
     tu, tv = int(round(2 * centroid[0])), int(round(2 * centroid[1]))
     parity = tu % 2 + 2 * (tv % 2)
     cu, cv = tu / 2.0, tv / 2.0
     ccu, ccv = _canvas_centre(k, parity)
     ou, ov = int(round(ccu - cu)), int(round(ccv - cv))
-    ext = np.pad(smoothed, margin, mode="edge") * _falloff(size, margin, float(sigma))
+    ext = smoothed.reshape(-1).take(_edge_index(size, margin)) * _falloff(size, margin, float(sigma))
     canvas = np.zeros(k * k, dtype=np.float32)
     canvas.reshape(k, k)[ov - margin : ov + size + margin, ou - margin : ou + size + margin] = ext
     return Reflector(tables=t, canvas=canvas, parity=parity, offset=(ou, ov), centre=(cu, cv))
@@ -246,6 +290,7 @@ def symmetry_curve(
     n_axes: int = DEFAULT_N_AXES,
     sigma: float = DEFAULT_SIGMA,
     margin: int = DEFAULT_MARGIN,
+    stride: int = DEFAULT_STRIDE,
 ) -> tuple[np.ndarray, np.ndarray, Reflector]:
     """Eq. (2) for every axis at once, summed over a disc around the centroid.
 
@@ -265,7 +310,7 @@ def symmetry_curve(
     reflector : Reflector
         Gives ``Γ_θ(I_s)`` on the frame for the mirror matrices.
     """
-    ref = make_reflector(smoothed, centroid, sigma, n_axes, margin)
+    ref = make_reflector(smoothed, centroid, sigma, n_axes, margin, stride)
     t = ref.tables
     p = ref.parity
     f = ref.canvas.take(t.disc[p])
@@ -317,16 +362,15 @@ def local_maxima(values: np.ndarray) -> np.ndarray:
 
     A constant curve has no maxima; the caller then falls back to the global maximum.
     """
-    prev = np.roll(values, 1)
-    nxt = np.roll(values, -1)
-    return np.flatnonzero((values > prev) & (values >= nxt))
+    v = np.asarray(values)
+    ext = np.concatenate([v[-1:], v, v[:1]])
+    return np.flatnonzero((v > ext[:-2]) & (v >= ext[2:]))
 
 
 def _sobel(stack: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Sobel gradients (d/du, d/dv) of a (K, n, n) stack. The border is replicated: the object touches the
-    frame's edges (the box is fitted to it), and zero padding would add a false edge all around."""
-    p = np.pad(stack, ((0, 0), (1, 1), (1, 1)), mode="edge")
-    # smooth across, differentiate along
+    """Sobel gradients (d/du, d/dv) of a (K, n, n) stack on the interior (K, n−2, n−2) pixels. No padding: the
+    object touches the frame's edges (the box is fitted to it), and a padded border would add false edges."""
+    p = stack
     sv = p[:, :-2, :] + 2 * p[:, 1:-1, :] + p[:, 2:, :]  # [1 2 1] along v
     gu = sv[:, :, 2:] - sv[:, :, :-2]
     su = p[:, :, :-2] + 2 * p[:, :, 1:-1] + p[:, :, 2:]  # [1 2 1] along u
@@ -346,23 +390,27 @@ def edge_scores(mirrors: np.ndarray, angles_deg: np.ndarray) -> np.ndarray:
     """
     gu, gv = _sobel(mirrors)
     th = np.radians(np.asarray(angles_deg, dtype=np.float64))[:, None, None]
-    gn = gu * np.cos(th) + gv * np.sin(th)
-    total = (gu * gu + gv * gv).sum(axis=(1, 2))
-    across = (gn * gn).sum(axis=(1, 2))
+    gn = gu * np.cos(th).astype(np.float32) + gv * np.sin(th).astype(np.float32)
+    k = len(gu)
+    total = np.einsum("ij,ij->i", gu.reshape(k, -1), gu.reshape(k, -1)) + np.einsum(
+        "ij,ij->i", gv.reshape(k, -1), gv.reshape(k, -1)
+    )
+    across = np.einsum("ij,ij->i", gn.reshape(k, -1), gn.reshape(k, -1))
     return np.where(total > 0, across / np.maximum(total, 1e-30), 0.0)
 
 
 def weighted_distances(mirrors: np.ndarray, angles_deg: np.ndarray, centre: tuple[float, float]) -> np.ndarray:
     """Eq. (4): ``W_D = Σ W · Dist / Σ W`` per mirror matrix, Dist the pixel centre's distance from the axis."""
-    size = mirrors.shape[-1]
+    k, size = len(mirrors), mirrors.shape[-1]
     c = np.arange(size, dtype=np.float64) + 0.5
     th = np.radians(np.asarray(angles_deg, dtype=np.float64))
-    du = (c - centre[0])[None, None, :] * np.cos(th)[:, None, None]
-    dv = (c - centre[1])[None, :, None] * np.sin(th)[:, None, None]
-    dist = np.abs(du + dv)
-    w = mirrors.astype(np.float64)
-    den = w.sum(axis=(1, 2))
-    return np.where(den > 0, (w * dist).sum(axis=(1, 2)) / np.maximum(den, 1e-30), np.inf)
+    du = ((c - centre[0])[None, None, :] * np.cos(th)[:, None, None]).astype(np.float32)
+    dv = ((c - centre[1])[None, :, None] * np.sin(th)[:, None, None]).astype(np.float32)
+    dist = np.abs(du + dv).reshape(k, -1)
+    w = mirrors.reshape(k, -1)
+    den = w.sum(axis=1, dtype=np.float64)
+    num = np.einsum("ij,ij->i", w, dist).astype(np.float64)
+    return np.where(den > 0, num / np.maximum(den, 1e-30), np.inf)
 
 
 def refine_peak(values: np.ndarray, i: int) -> float:

@@ -1,0 +1,105 @@
+"""Windows (temporal ROI), the background-activity filter and the hot-pixel mask."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from dvsgrasp.events import Recording, make_events
+from dvsgrasp.windows import (
+    BackgroundActivityFilter,
+    background_activity_filter,
+    count_windows,
+    drop_pixels,
+    hot_pixel_mask,
+    time_windows,
+)
+
+
+def _random_events(n=5000, w=32, h=24, seed=0, t_max=200_000):
+    rng = np.random.default_rng(seed)
+    return make_events(np.sort(rng.integers(0, t_max, n)), rng.integers(0, w, n), rng.integers(0, h, n), rng.integers(0, 2, n))
+
+
+def _ba_loop(ev, w, h, dt):
+    """The per-event loop of jAER's BackgroundActivityFilter: stamp the 8 neighbours, check your own cell."""
+    last = np.full((h + 2, w + 2), -(10**15), dtype=np.int64)
+    keep = np.zeros(len(ev), dtype=bool)
+    for i, (t, x, y) in enumerate(zip(ev["t"].tolist(), ev["x"].tolist(), ev["y"].tolist())):
+        keep[i] = t - last[y + 1, x + 1] <= dt
+        own = last[y + 1, x + 1]
+        last[y : y + 3, x : x + 3] = t
+        last[y + 1, x + 1] = own
+    return keep
+
+
+def test_count_windows_are_consecutive_slices():
+    ev = _random_events(n=4500)
+    ws = list(count_windows(ev, 2000))
+    assert [k for k, _ in ws] == [0, 1]
+    assert all(np.array_equal(w, ev[k * 2000 : (k + 1) * 2000]) for k, w in ws)
+    ws = list(count_windows(Recording(ev, 32, 24), 2000, partial=True))
+    assert [len(w) for _, w in ws] == [2000, 2000, 500]
+    with pytest.raises(ValueError):
+        list(count_windows(ev, 0))
+
+
+def test_time_windows_cover_fixed_spans_including_empty_ones():
+    ev = make_events([0, 5, 9, 30, 31], [0] * 5, [0] * 5, [1] * 5)
+    ws = list(time_windows(ev, 10))
+    assert [k for k, _ in ws] == [0, 1, 2]
+    assert [list(w["t"]) for _, w in ws] == [[0, 5, 9], [], []]
+    ws = list(time_windows(ev, 10, partial=True))
+    assert [list(w["t"]) for _, w in ws][-1] == [30, 31]
+    ws = list(time_windows(ev, 10, start_us=-5, partial=True))
+    assert [list(w["t"]) for _, w in ws][:2] == [[0], [5, 9]]
+
+
+@pytest.mark.parametrize("dt", [0, 500, 5_000, 50_000])
+def test_background_activity_filter_matches_the_per_event_loop(dt):
+    ev = _random_events(seed=dt)
+    assert np.array_equal(background_activity_filter(ev, (32, 24), dt, return_mask=True), _ba_loop(ev, 32, 24, dt))
+
+
+def test_streaming_filter_equals_filtering_the_whole_stream():
+    ev = _random_events(n=7000, seed=3)
+    whole = background_activity_filter(ev, (32, 24), 3000, return_mask=True)
+    f = BackgroundActivityFilter((32, 24), 3000)
+    parts = np.concatenate([f.mask(w) for _, w in count_windows(ev, 999, partial=True)])
+    assert np.array_equal(parts, whole)
+    f.reset()
+    assert np.array_equal(f.mask(ev), whole)
+
+
+def test_filter_drops_isolated_events_keeps_supported_ones_and_never_wraps_rows():
+    # an edge pixel (x = 31) and the next row's first pixel (x = 0) are not neighbours
+    ev = make_events([0, 10, 20, 30, 40], [31, 0, 5, 6, 20], [3, 4, 10, 10, 10], [1, 1, 1, 0, 1])
+    keep = background_activity_filter(ev, (32, 24), 1000, return_mask=True)
+    assert keep.tolist() == [False, False, False, True, False]
+    # a pixel does not support itself (a hot pixel alone is removed)
+    hot = make_events(np.arange(0, 100, 10), [7] * 10, [7] * 10, [1] * 10)
+    assert len(background_activity_filter(hot, (32, 24), 1000)) == 0
+    assert len(background_activity_filter(hot[:0], (32, 24), 1000)) == 0
+
+
+def test_filter_rejects_events_outside_the_sensor():
+    with pytest.raises(ValueError):
+        BackgroundActivityFilter((4, 4), 100).mask(make_events([0], [4], [0], [1]))
+
+
+def test_hot_pixel_mask_finds_a_lone_busy_pixel_but_not_a_moving_edge():
+    rng = np.random.default_rng(1)
+    n = 3000
+    # a vertical edge sweeping right: every pixel it crosses fires a few times, with its neighbours
+    t = np.sort(rng.integers(0, 1_000_000, n))
+    x = (t // 40_000).astype(int)
+    y = rng.integers(0, 24, n)
+    hot_t = np.sort(rng.integers(0, 1_000_000, 400))
+    ev = make_events(np.concatenate([t, hot_t]), np.concatenate([x, np.full(400, 30)]),
+                     np.concatenate([y, np.full(400, 2)]), np.ones(n + 400))
+    ev = ev[np.argsort(ev["t"], kind="stable")]
+    mask = hot_pixel_mask(ev, (32, 24))
+    assert mask.shape == (24, 32)
+    assert np.argwhere(mask).tolist() == [[2, 30]]
+    kept = drop_pixels(ev, mask)
+    assert len(kept) == n and not ((kept["x"] == 30) & (kept["y"] == 2)).any()
