@@ -156,3 +156,86 @@ def save_gif(
         duration=max(20, int(round(1000 / fps))),
         loop=0,
     )
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# orientation (windows, ROI, PRST+NDIST and PCA): overlays and diagnostics
+
+
+def axis_segment(centre: tuple[float, float], angle_deg: float, half_length: float) -> tuple[np.ndarray, np.ndarray]:
+    """End points ``(xs, ys)`` of the axis at ``angle_deg`` (from +y, CCW) through ``centre``, y up."""
+    t = np.radians(angle_deg)
+    dx, dy = -np.sin(t) * half_length, np.cos(t) * half_length
+    return np.array([centre[0] - dx, centre[0] + dx]), np.array([centre[1] - dy, centre[1] + dy])
+
+
+def draw_orientation(ax: Any, events: Any, sensor_size: tuple[int, int], results: dict[str, Any]) -> None:
+    """Draw a window (ON red, OFF blue) with the estimated axes on a matplotlib axes, sensor coordinates.
+
+    ``results`` maps a label to an :class:`~dvsgrasp.orientation.OrientationResult`; a PRST result's axis is a
+    solid green line through its centroid (converted from the frame) with its 98 % box in grey, a PCA result's
+    a dashed black line through the events' mean.
+    """
+    w, h = sensor_size
+    ax.imshow(event_frame_rgb(events, sensor_size), origin="lower", extent=(0, w, 0, h), interpolation="nearest")
+    for label, r in results.items():
+        if r is None or not np.isfinite(r.angle_deg):
+            continue
+        if r.method == "prst" and r.roi is not None:
+            cx, cy = r.roi.to_sensor(*r.centroid)
+            x0, y0, x1, y1 = r.roi.box
+            ax.plot([x0, x1 + 1, x1 + 1, x0, x0], [y0, y0, y1 + 1, y1 + 1, y0], color="#999999", lw=0.8)
+            style = dict(color="#1e8449", lw=2.0)
+            half = 0.6 * max(x1 - x0 + 1, y1 - y0 + 1)
+        else:
+            cx, cy = r.centroid[0] + 0.5, r.centroid[1] + 0.5
+            style = dict(color="black", lw=1.5, ls="--")
+            half = 0.5 * max(w, h) * 0.5
+        xs, ys = axis_segment((float(cx), float(cy)), r.angle_deg, half)
+        ax.plot(xs, ys, label=label, **style)
+    ax.set_xlim(0, w)
+    ax.set_ylim(0, h)
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
+def prst_diagnostics_figure(result: Any, title: str = "") -> Any:
+    """A figure of one PRST+NDIST estimate: the ROI frame, I_s with the candidate axes, S(θ), the chosen W_k."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 4, figsize=(15, 3.9))
+    n = result.smoothed.shape[0]
+    axes[0].imshow(result.roi.image, origin="lower", cmap="gray_r", extent=(0, n, 0, n))
+    axes[0].set_title("ROI frame I (occupancy, 60×60)")
+    axes[1].imshow(result.smoothed, origin="lower", cmap="magma", extent=(0, n, 0, n))
+    for k, a in enumerate(result.candidates_deg):
+        xs, ys = axis_segment(result.centroid, a, n / 2)
+        chosen = k == result.chosen
+        axes[1].plot(xs, ys, color="#2ecc71" if chosen else "#5dade2", lw=2.2 if chosen else 1.2,
+                     ls="-" if result.edge_ok[k] else ":", label=f"{a:+.0f}°  W_D={result.wd[k]:.1f}")
+    axes[1].set_xlim(0, n)
+    axes[1].set_ylim(0, n)
+    axes[1].set_title("I_s = exp(−f_d(I)²/σ²), candidates")
+    axes[1].legend(fontsize=7, loc="lower right")
+    axes[2].plot(result.axes_deg, result.symmetry, "o-", ms=3, color="#c0392b")
+    for a in result.candidates_deg:
+        axes[2].axvline(a, color="#5dade2", lw=0.8)
+    axes[2].axvline(result.angle_deg, color="#2ecc71", lw=2, label=f"chosen {result.angle_deg:+.1f}°")
+    axes[2].set_xlabel("axis angle θ (deg from +y)")
+    axes[2].set_ylabel("S(θ)")
+    axes[2].set_title("PRST symmetry S(θ), 36 axes")
+    axes[2].legend(fontsize=8)
+    axes[2].grid(alpha=0.3)
+    axes[3].imshow(result.mirror, origin="lower", cmap="viridis", extent=(0, n, 0, n))
+    xs, ys = axis_segment(result.centroid, result.grid_angle_deg, n / 2)
+    axes[3].plot(xs, ys, color="white", lw=1)
+    axes[3].set_xlim(0, n)
+    axes[3].set_ylim(0, n)
+    axes[3].set_title(f"mirror matrix W_k at {result.grid_angle_deg:+.0f}°")
+    for ax in (axes[0], axes[1], axes[3]):
+        ax.set_xlabel("u (frame px)")
+        ax.set_ylabel("v (frame px)")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig

@@ -44,6 +44,7 @@ __all__ = [
     "wrap_angle",
     "METHODS",
     "DEFAULT_NOISE_FILTER",
+    "DEFAULT_MIN_SYMMETRY",
 ]
 
 #: The estimators :func:`estimate_orientation` knows.
@@ -52,6 +53,9 @@ METHODS = ("prst", "pca")
 #: Default of ``noise_filter``: no filter inside a single-window call (see docs/orientation.md for the
 #: evidence); the pipeline runs a streaming :class:`~dvsgrasp.windows.BackgroundActivityFilter` instead.
 DEFAULT_NOISE_FILTER = None
+
+#: Default of ``min_symmetry`` (see docs/orientation.md for the evidence).
+DEFAULT_MIN_SYMMETRY = 0.9
 
 _NAN = float("nan")
 
@@ -80,6 +84,7 @@ def estimate_orientation(
     margin: int = DEFAULT_MARGIN,
     stride: int = DEFAULT_STRIDE,
     edge_threshold: float = DEFAULT_EDGE_THRESHOLD,
+    min_symmetry: float = DEFAULT_MIN_SYMMETRY,
     refine: bool = True,
     noise_filter: Any = DEFAULT_NOISE_FILTER,
     pad_square: bool = True,
@@ -111,6 +116,11 @@ def estimate_orientation(
         The Sobel edge check passes a candidate whose mirror matrix has at least this share of its gradient
         energy across the axis (:func:`~dvsgrasp.orientation._prst.edge_scores`). When no candidate passes,
         all compete on W_D.
+    min_symmetry : float
+        Keep only the local maxima of S that rise at least this share of the way from S's minimum to its
+        maximum (ours; 0 keeps every local maximum, as the paper). Weak maxima are not symmetry axes (the
+        diagonals of a box-like object): without this, W_D, which is smaller along a diagonal of a near-square
+        shape, would pick them.
     refine : bool
         Refine the chosen grid axis by a parabola through S(θ) at it and its neighbours (ours, not the paper's).
     noise_filter : None, int or BackgroundActivityFilter
@@ -191,6 +201,10 @@ def estimate_orientation(
     cand = local_maxima(sym)
     if len(cand) == 0:  # a flat S (a disc): every axis is as good; take the first maximum
         cand = np.array([int(np.argmax(sym))])
+    if min_symmetry > 0 and len(cand) > 1:
+        lo, hi = float(sym.min()), float(sym.max())
+        strong = (sym[cand] - lo) >= min_symmetry * (hi - lo)
+        cand = cand[strong]
     cand_deg = axes[cand]
     mirrors = smoothed[None, :, :] * reflector.reflect_axes(cand)
     scores = edge_scores(mirrors, cand_deg)

@@ -1,0 +1,99 @@
+"""``dvsgrasp evaluate``: the paper's tables on the benchmark (one function per table), and the real recordings."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any, Callable
+
+from ..errors import DvsGraspError
+
+
+def register(sub: Any) -> None:
+    p = sub.add_parser(
+        "evaluate",
+        help="reproduce the paper's tables on the simulated benchmark (and the real-data figures)",
+        description=(
+            "Evaluate on a benchmark folder (manifest.jsonl) and write tables (Markdown + CSV), figures (PNG) "
+            "and index.html into --report. Table II: orientation within ±10°, PRST+NDIST and PCA. With --real, "
+            "also run both estimators on real recordings (no ground truth: agreement, angle over time, frames)."
+        ),
+    )
+    p.add_argument("dataset", nargs="?", metavar="DATASET_DIR", help="benchmark folder (with manifest.jsonl)")
+    p.add_argument("--report", required=True, metavar="DIR", help="folder for the report (created if needed)")
+    p.add_argument("--tables", nargs="+", choices=sorted(TABLES), default=["ii"], help="tables to compute (default: ii)")
+    p.add_argument("--workers", type=int, default=1, help="processes (default 1: the machine is shared)")
+    p.add_argument("--window-sizes", nargs="+", type=int, default=[500, 1000, 2000, 4000], metavar="N",
+                   help="events per window for the window-size curve (default 500 1000 2000 4000)")
+    p.add_argument("--max-windows", type=int, metavar="K", help="at most K windows per recording (default all)")
+    p.add_argument("--noise-filter", type=int, metavar="DT_US",
+                   help="background-activity filter support time in µs (default: the library's; 0 = off)")
+    p.add_argument("--no-noise-ablation", action="store_true", help="skip the with/without-filter comparison")
+    p.add_argument("--real", nargs="+", metavar="FILE", help="real recordings to run both estimators on")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_evaluate)
+
+
+def _table_ii(args: argparse.Namespace, report: Path) -> Any:
+    """Table II, the tolerance and window-size curves, the noise ablation; returns the report section."""
+    from ..evaluate import evaluate_orientation, orientation_report_section
+
+    results = evaluate_orientation(
+        args.dataset,
+        report,
+        window_sizes=args.window_sizes,
+        noise_dt_us=args.noise_filter,
+        noise_ablation=not args.no_noise_ablation,
+        workers=args.workers,
+        max_windows=args.max_windows,
+        progress=not args.no_progress,
+    )
+    overall = next(r for r in results["table_ii"] if r["class"] == "overall")
+    print(f"Table II: PRST+NDIST {100 * overall['prst']:.2f} %, PCA {100 * overall['pca']:.2f} % within ±10° "
+          f"({overall['n_windows']} windows) -> {report / 'table_ii.md'}")
+    return orientation_report_section(results)
+
+
+def _real(args: argparse.Namespace, report: Path) -> Any:
+    """Both estimators on real recordings; returns the report section."""
+    from ..evaluate import ReportSection, real_orientation
+
+    summary = real_orientation(args.real, report, noise_dt_us=args.noise_filter)
+    for name, s in summary.items():
+        print(f"{name}: PRST and PCA agree within 10° on {100 * s['agree_filtered']:.1f} % of {s['n_windows']} "
+              f"windows (no filter: {100 * s['agree_raw']:.1f} %)")
+    figures = []
+    for name in summary:
+        figures += [(f"{name}_frames.png", f"{name}: windows with both axes"),
+                    (f"{name}_angles.png", f"{name}: the angle of each window over time")]
+    return ReportSection(
+        title="Real DVS128 recordings (no ground truth)",
+        paragraphs=["PRST+NDIST and PCA on each window of 2000 events; how often they agree within 10°."],
+        markdown=["real_orientation.md"],
+        figures=figures,
+        downloads=["real_orientation.json"] + [f"{n}_angles.csv" for n in summary],
+    )
+
+
+#: One function per table: name -> function(args, report_dir) returning a ReportSection.
+TABLES: dict[str, Callable[[argparse.Namespace, Path], Any]] = {"ii": _table_ii}
+
+
+def cmd_evaluate(args: argparse.Namespace) -> int:
+    from ..evaluate import write_index
+
+    if args.dataset is None and not args.real:
+        raise DvsGraspError("give a benchmark folder (DATASET_DIR), --real FILE..., or both")
+    report = Path(args.report)
+    report.mkdir(parents=True, exist_ok=True)
+    sections = []
+    if args.dataset is not None:
+        if not (Path(args.dataset) / "manifest.jsonl").is_file():
+            raise DvsGraspError(f"{args.dataset}: no manifest.jsonl (the benchmark is missing or not finished)")
+        for name in args.tables:
+            sections.append(TABLES[name](args, report))
+    if args.real:
+        sections.append(_real(args, report))
+    index = write_index(report, sections)
+    print(f"report: {index}")
+    return 0

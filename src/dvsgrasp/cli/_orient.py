@@ -1,0 +1,83 @@
+"""``dvsgrasp orient``: the orientation of every window of one or more event files."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any, Iterator
+
+from ..errors import DvsGraspError
+
+
+def register(sub: Any) -> None:
+    from ..windows import DEFAULT_BA_DT_US
+
+    p = sub.add_parser(
+        "orient",
+        help="estimate the grasp orientation of every window (PRST+NDIST or PCA)",
+        description=(
+            "Cut each file into windows of N events (window k = events [kN, (k+1)N)) and print the "
+            "grasp-appropriate axis of each: degrees from +y, counter-clockwise positive, in [-90, 90)."
+        ),
+    )
+    p.add_argument("files", nargs="+", metavar="FILE", help="event files")
+    p.add_argument("--window", type=int, default=2000, metavar="N", help="events per window (default 2000)")
+    p.add_argument("--method", choices=("prst", "pca"), default="prst", help="estimator (default prst)")
+    p.add_argument("--json", action="store_true", help="one JSON object per window")
+    p.add_argument(
+        "--noise-filter",
+        type=int,
+        default=DEFAULT_BA_DT_US,
+        metavar="DT_US",
+        help=f"background-activity filter support time in µs, memory across windows (default {DEFAULT_BA_DT_US}; 0 = off)",
+    )
+    p.add_argument("--no-refine", action="store_true", help="report the 5° grid axis, no sub-grid refinement")
+    p.add_argument("--diagnostics", action="store_true", help="with --json: add S(θ), candidates, W_D, edge check")
+    p.add_argument("--partial", action="store_true", help="also the last, shorter window")
+    p.add_argument("--format", help="force the input format instead of detecting it")
+    p.set_defaults(func=cmd_orient)
+
+
+def orient_file(
+    path: str,
+    n_events: int = 2000,
+    method: str = "prst",
+    noise_dt_us: int = 0,
+    refine: bool = True,
+    partial: bool = False,
+    format: str | None = None,
+) -> Iterator[tuple[Any, Any]]:
+    """``(window Recording, OrientationResult)`` for every window of a file, the noise filter's memory
+    spanning windows (as in the pipeline)."""
+    from ..io import iter_windows
+    from ..orientation import estimate_orientation
+    from ..windows import BackgroundActivityFilter
+
+    ba = None
+    for rec in iter_windows(path, n_events, format, partial=partial):
+        if ba is None and noise_dt_us > 0:
+            ba = BackgroundActivityFilter(rec.sensor_size, noise_dt_us)
+        yield rec, estimate_orientation(rec, method=method, noise_filter=ba if ba is not None else None, refine=refine)
+
+
+def cmd_orient(args: argparse.Namespace) -> int:
+    if args.window < 1:
+        raise DvsGraspError(f"--window must be >= 1, got {args.window}")
+    for path in args.files:
+        if not args.json:
+            print(f"{path}:")
+        for rec, res in orient_file(
+            path, args.window, args.method, args.noise_filter, not args.no_refine, args.partial, args.format
+        ):
+            ev = rec.events
+            k = rec.meta.get("window", 0)
+            t0, t1 = int(ev["t"][0]), int(ev["t"][-1])
+            if args.json:
+                d = {"file": path, "window": k, "t_start_us": t0, "t_end_us": t1, "n_events": len(ev)}
+                d.update({key: v for key, v in res.to_dict(args.diagnostics).items() if key != "n_events"})
+                print(json.dumps(d), flush=True)
+            else:
+                angle = "    --  " if res.angle_deg != res.angle_deg else f"{res.angle_deg:+8.2f}"
+                note = "" if res.reliable else f"  (unreliable: {res.reason})"
+                print(f"  window {k:5d}  t={t0 / 1e6:10.4f}s  angle {angle} deg{note}", flush=True)
+    return 0

@@ -1,0 +1,46 @@
+"""Tables II and III of the paper, their figures, and the HTML report (beside the pipeline, not in it).
+
+- Table II (orientation): :func:`evaluate_orientation` (files + numbers), :func:`orientation_records` (every
+  window of every benchmark recording under chosen window sizes and noise filters — reusable for other
+  per-window evaluations), :func:`orientation_table`, and :func:`real_orientation` for the real recordings.
+- Table III (grasp type): :func:`evaluate_grasp`.
+- The report page: :func:`write_index` with one :class:`ReportSection` per table.
+
+Names are imported on first use, so that importing this package stays light.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+_LAZY = {
+    "OrientationConfig": "_orientation",
+    "PAPER_TABLE_II": "_orientation",
+    "orientation_records": "_orientation",
+    "accuracy_by_class": "_orientation",
+    "orientation_table": "_orientation",
+    "evaluate_orientation": "_orientation",
+    "orientation_report_section": "_orientation",
+    "real_orientation": "_orientation",
+    "evaluate_grasp": "_grasp",
+    "grasp_report_section": "_grasp",
+    "PAPER_TABLE_III": "_grasp",
+    "ReportSection": "_report",
+    "write_index": "_report",
+}
+
+__all__ = list(_LAZY)
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'dvsgrasp.evaluate' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)

@@ -1,0 +1,572 @@
+"""Table II: orientation accuracy of PRST+NDIST and PCA on the benchmark, and the real DVS128 pen.
+
+For every recording of the benchmark (``manifest.jsonl``: ``file``, ``class``, ``axis_deg``...), the events are
+cut into windows of N events (window k = events [kN, (k+1)N)), the background-activity filter runs over the
+stream with its memory spanning windows (as in the pipeline), and each window's angle is compared with the
+recording's ground-truth axis. An estimate is correct when its circular error (mod 180°) is at most the
+tolerance (the paper: ±10°). A window without an angle (NaN: empty after the filter, one pixel) counts as wrong.
+
+Written into the report folder by :func:`evaluate_orientation`:
+
+- ``table_ii.md`` / ``table_ii.csv``: per class and overall, PRST+NDIST and PCA side by side, with the paper's
+  numbers; ``table_ii.png``: the bar chart;
+- ``orientation_tolerance.csv`` / ``.png``: accuracy versus tolerance, 1°..20°;
+- ``orientation_window_size.csv`` / ``.png``: accuracy versus events per window (500, 1000, 2000, 4000);
+- ``orientation_noise.md`` / ``.csv``: with and without the background-activity filter;
+- ``orientation_windows.csv``: every window's estimate and error; ``orientation_results.json``: every number.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterable, Sequence
+
+import numpy as np
+
+__all__ = [
+    "OrientationConfig",
+    "PAPER_TABLE_II",
+    "orientation_records",
+    "accuracy_by_class",
+    "orientation_table",
+    "evaluate_orientation",
+    "orientation_report_section",
+    "real_orientation",
+    "RECORD_DTYPE",
+]
+
+#: The paper's Table II (percent within ±10°): class -> (PRST+NDIST, PCA).
+PAPER_TABLE_II: dict[str, tuple[float, float]] = {
+    "bottle": (97.80, 94.57),
+    "can": (95.30, 99.79),
+    "container_tube": (100.00, 100.00),
+    "drinking_glass": (100.00, 81.48),
+    "jar": (77.20, 67.93),
+    "marker": (100.00, 100.00),
+    "mobile_phone": (100.00, 74.01),
+    "computer_mouse": (80.60, 35.48),
+    "pen": (100.00, 100.00),
+    "wallet": (96.60, 47.13),
+    "comb": (100.00, 100.00),
+    "fork": (100.00, 100.00),
+    "table_tennis_bat": (96.00, 94.67),
+    "pan": (98.50, 100.00),
+    "spoon": (100.00, 100.00),
+    "toy_car": (89.50, 86.32),
+    "remote_controller": (100.00, 95.85),
+    "scissors": (100.00, 100.00),
+    "thumb_drive": (93.50, 93.50),
+    "umbrella": (100.00, 100.00),
+}
+#: The paper's overall numbers.
+PAPER_OVERALL = (96.25, 88.54)
+
+METHOD_LABELS = {"prst": "PRST+NDIST", "pca": "PCA"}
+
+#: One row per (window, method, configuration).
+RECORD_DTYPE = np.dtype(
+    [
+        ("file", "U160"),
+        ("class", "U32"),
+        ("split", "U16"),
+        ("n_events", "i4"),
+        ("noise_dt_us", "i8"),
+        ("window", "i4"),
+        ("method", "U8"),
+        ("truth_deg", "f8"),
+        ("angle_deg", "f8"),
+        ("reliable", "?"),
+        ("error_deg", "f8"),
+    ]
+)
+
+
+@dataclass(frozen=True)
+class OrientationConfig:
+    """One evaluation setting: events per window and the background-activity filter's support time (0 = off)."""
+
+    n_events: int = 2000
+    noise_dt_us: int = 10_000
+
+
+def _eval_file(task: tuple) -> list[tuple]:
+    """Every window of one recording under every configuration and method (runs in a worker)."""
+    from ..io import read_events
+    from ..orientation import angle_error, estimate_orientation
+    from ..windows import BackgroundActivityFilter, count_windows
+
+    path, row, configs, methods, max_windows, params = task
+    rec = read_events(path)
+    truth = float(row["axis_deg"])
+    out = []
+    for cfg in configs:
+        ba = BackgroundActivityFilter(rec.sensor_size, cfg.noise_dt_us) if cfg.noise_dt_us > 0 else None
+        for k, w in count_windows(rec.events, cfg.n_events):
+            if max_windows is not None and k >= max_windows:
+                break
+            used = ba(w) if ba is not None else w
+            for m in methods:
+                r = estimate_orientation(used, rec.sensor_size, method=m, noise_filter=None, **params)
+                err = float(angle_error(r.angle_deg, truth)) if np.isfinite(r.angle_deg) else 90.0
+                out.append((row["file"], row["class"], row.get("split", ""), cfg.n_events, cfg.noise_dt_us, k, m,
+                            truth, r.angle_deg, r.reliable, err))
+    return out
+
+
+def orientation_records(
+    dataset_dir: str | os.PathLike[str],
+    configs: Sequence[OrientationConfig] = (OrientationConfig(),),
+    methods: Sequence[str] = ("prst", "pca"),
+    *,
+    workers: int = 1,
+    max_windows: int | None = None,
+    classes: Sequence[str] | None = None,
+    progress: bool = False,
+    **params: Any,
+) -> np.ndarray:
+    """Run the estimators over every window of every benchmark recording.
+
+    Parameters
+    ----------
+    dataset_dir : path
+        A benchmark folder with ``manifest.jsonl``.
+    configs : sequence of OrientationConfig
+        Window sizes and noise filters to run (each recording is read once for all of them).
+    methods : sequence of str
+        Estimators (``"prst"``, ``"pca"``).
+    workers : int
+        Processes (the machine is shared: 1 by default).
+    max_windows : int, optional
+        At most this many windows per recording and configuration (the first ones).
+    classes : sequence of str, optional
+        Only these classes.
+    **params
+        Passed to :func:`dvsgrasp.estimate_orientation`.
+
+    Returns
+    -------
+    ndarray of :data:`RECORD_DTYPE`
+
+    Raises
+    ------
+    FileNotFoundError
+        No ``manifest.jsonl`` (the benchmark is missing or not finished).
+    """
+    from ..simulate import read_manifest
+
+    root = Path(dataset_dir)
+    rows = read_manifest(root)
+    if classes is not None:
+        rows = [r for r in rows if r["class"] in set(classes)]
+    tasks = [(str(root / r["file"]), r, tuple(configs), tuple(methods), max_windows, params) for r in rows]
+    results: list[tuple] = []
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(tasks), desc="orientation", unit="rec")
+    if workers > 1 and len(tasks) > 1:
+        import multiprocessing as mp
+
+        with mp.get_context("fork").Pool(workers) as pool:
+            for part in pool.imap_unordered(_eval_file, tasks, chunksize=4):
+                results.extend(part)
+                if bar is not None:
+                    bar.update()
+    else:
+        for task in tasks:
+            results.extend(_eval_file(task))
+            if bar is not None:
+                bar.update()
+    if bar is not None:
+        bar.close()
+    return np.array(results, dtype=RECORD_DTYPE) if results else np.zeros(0, dtype=RECORD_DTYPE)
+
+
+def _select(records: np.ndarray, method: str, cfg: OrientationConfig | None = None) -> np.ndarray:
+    m = records["method"] == method
+    if cfg is not None:
+        m &= (records["n_events"] == cfg.n_events) & (records["noise_dt_us"] == cfg.noise_dt_us)
+    return records[m]
+
+
+def accuracy_by_class(records: np.ndarray, tolerance_deg: float = 10.0) -> dict[str, float]:
+    """Share of windows within ``tolerance_deg`` per class, plus ``"_overall"`` (pooled over windows) and
+    ``"_class_mean"`` (mean of the classes, as a per-class table's average)."""
+    out: dict[str, float] = {}
+    ok = records["error_deg"] <= tolerance_deg
+    for c in sorted(set(records["class"].tolist())):
+        sel = records["class"] == c
+        out[c] = float(ok[sel].mean())
+    out["_overall"] = float(ok.mean()) if len(ok) else float("nan")
+    per = [v for k, v in out.items() if not k.startswith("_")]
+    out["_class_mean"] = float(np.mean(per)) if per else float("nan")
+    return out
+
+
+def orientation_table(
+    records_or_dir: Any,
+    tolerance_deg: float = 10.0,
+    config: OrientationConfig | None = None,
+    **kwargs: Any,
+) -> list[dict[str, Any]]:
+    """Table II rows: ``class, n_windows, prst, pca, paper_prst, paper_pca`` (fractions; paper in percent).
+
+    ``records_or_dir`` is the output of :func:`orientation_records` or a benchmark folder (then run with
+    ``kwargs``). The last two rows are ``overall`` (pooled over windows) and ``class mean``.
+    """
+    cfg = config or OrientationConfig()
+    records = records_or_dir
+    if not isinstance(records, np.ndarray):
+        records = orientation_records(records_or_dir, (cfg,), **kwargs)
+    acc = {m: accuracy_by_class(_select(records, m, cfg), tolerance_deg) for m in ("prst", "pca")}
+    prst_rec = _select(records, "prst", cfg)
+    classes = [c for c in PAPER_TABLE_II if c in acc["prst"]] + sorted(
+        c for c in acc["prst"] if c not in PAPER_TABLE_II and not c.startswith("_")
+    )
+    rows = []
+    for c in classes:
+        rows.append({
+            "class": c,
+            "n_windows": int(np.count_nonzero(prst_rec["class"] == c)),
+            "prst": acc["prst"].get(c, float("nan")),
+            "pca": acc["pca"].get(c, float("nan")),
+            "paper_prst": PAPER_TABLE_II.get(c, (float("nan"),) * 2)[0],
+            "paper_pca": PAPER_TABLE_II.get(c, (float("nan"),) * 2)[1],
+        })
+    rows.append({"class": "overall", "n_windows": len(prst_rec), "prst": acc["prst"]["_overall"],
+                 "pca": acc["pca"]["_overall"], "paper_prst": PAPER_OVERALL[0], "paper_pca": PAPER_OVERALL[1]})
+    rows.append({"class": "class mean", "n_windows": len(prst_rec), "prst": acc["prst"]["_class_mean"],
+                 "pca": acc["pca"]["_class_mean"],
+                 "paper_prst": float(np.mean([v[0] for v in PAPER_TABLE_II.values()])),
+                 "paper_pca": float(np.mean([v[1] for v in PAPER_TABLE_II.values()]))})
+    return rows
+
+
+def _pct(v: float) -> str:
+    return "—" if v is None or not np.isfinite(v) else f"{100 * v:.2f}"
+
+
+def _md_table(header: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join(["---"] * len(header)) + "|"]
+    lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return "\n".join(lines) + "\n"
+
+
+def _write_csv(path: Path, header: Sequence[str], rows: Iterable[Sequence[Any]]) -> None:
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        w.writerows(rows)
+
+
+def _bar_chart(path: Path, rows: list[dict[str, Any]], title: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    classes = [r for r in rows if r["class"] not in ("class mean",)]
+    x = np.arange(len(classes))
+    fig, ax = plt.subplots(figsize=(13, 4.8))
+    ax.bar(x - 0.2, [100 * r["prst"] for r in classes], 0.4, label="PRST+NDIST (ours)", color="#c0392b")
+    ax.bar(x + 0.2, [100 * r["pca"] for r in classes], 0.4, label="PCA (ours)", color="#2e6fbf")
+    ax.scatter(x - 0.2, [r["paper_prst"] for r in classes], marker="_", s=200, color="black", label="paper", zorder=3)
+    ax.scatter(x + 0.2, [r["paper_pca"] for r in classes], marker="_", s=200, color="black", zorder=3)
+    ax.set_xticks(x)
+    ax.set_xticklabels([r["class"].replace("_", " ") for r in classes], rotation=45, ha="right")
+    ax.set_ylabel("windows within ±10° (%)")
+    ax.set_ylim(0, 105)
+    ax.set_title(title)
+    ax.legend(loc="lower left", ncol=3)
+    ax.grid(axis="y", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _line_chart(path: Path, xs: Sequence[float], series: dict[str, Sequence[float]], xlabel: str, title: str,
+                log_x: bool = False, hline: float | None = None) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    colors = {"PRST+NDIST": "#c0392b", "PCA": "#2e6fbf"}
+    for label, ys in series.items():
+        ax.plot(xs, [100 * y for y in ys], marker="o", label=label, color=colors.get(label))
+    if hline is not None:
+        ax.axvline(hline, color="gray", ls="--", lw=1)
+    if log_x:
+        ax.set_xscale("log")
+        ax.set_xticks(list(xs))
+        ax.set_xticklabels([str(int(v)) for v in xs])
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("windows within tolerance (%)")
+    ax.set_ylim(0, 102)
+    ax.grid(alpha=0.3)
+    ax.set_title(title)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def evaluate_orientation(
+    dataset_dir: str | os.PathLike[str],
+    report_dir: str | os.PathLike[str],
+    *,
+    window_sizes: Sequence[int] = (500, 1000, 2000, 4000),
+    tolerances: Sequence[float] = tuple(range(1, 21)),
+    noise_dt_us: int | None = None,
+    noise_ablation: bool = True,
+    workers: int = 1,
+    max_windows: int | None = None,
+    progress: bool = True,
+    **params: Any,
+) -> dict[str, Any]:
+    """Table II, the tolerance and window-size curves and the noise ablation; written into ``report_dir``.
+
+    The main setting is 2000 events per window with the background-activity filter at ``noise_dt_us``
+    (default :data:`dvsgrasp.windows.DEFAULT_BA_DT_US`). Returns every number (also saved as
+    ``orientation_results.json``).
+    """
+    from ..windows import DEFAULT_BA_DT_US
+
+    dt = DEFAULT_BA_DT_US if noise_dt_us is None else int(noise_dt_us)
+    out = Path(report_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    main = OrientationConfig(2000, dt)
+    configs = [main] + [OrientationConfig(n, dt) for n in window_sizes if n != 2000]
+    if noise_ablation:
+        configs.append(OrientationConfig(2000, 0 if dt else DEFAULT_BA_DT_US))
+    records = orientation_records(dataset_dir, configs, workers=workers, max_windows=max_windows,
+                                  progress=progress, **params)
+    if len(records) == 0:
+        raise FileNotFoundError(f"{dataset_dir}: the manifest lists no recordings")
+
+    rows = orientation_table(records, 10.0, main)
+    header = ["Object class", "windows", "PRST+NDIST (%)", "PCA (%)", "paper PRST+NDIST (%)", "paper PCA (%)"]
+    table = [[r["class"].replace("_", " "), r["n_windows"], _pct(r["prst"]), _pct(r["pca"]),
+              f"{r['paper_prst']:.2f}", f"{r['paper_pca']:.2f}"] for r in rows]
+    (out / "table_ii.md").write_text(
+        "# Table II: orientation estimates within ±10° (2000 events per window)\n\n" + _md_table(header, table)
+        + "\nOverall: pooled over all windows; class mean: the mean of the per-class numbers.\n"
+    )
+    _write_csv(out / "table_ii.csv", ["class", "n_windows", "prst", "pca", "paper_prst", "paper_pca"],
+               [[r["class"], r["n_windows"], f"{r['prst']:.6f}", f"{r['pca']:.6f}", r["paper_prst"], r["paper_pca"]]
+                for r in rows])
+    _bar_chart(out / "table_ii.png", rows, "Table II: orientation within ±10°, 2000 events per window")
+
+    tol = {m: [float(np.mean(_select(records, m, main)["error_deg"] <= t)) for t in tolerances] for m in ("prst", "pca")}
+    _write_csv(out / "orientation_tolerance.csv", ["tolerance_deg", "prst", "pca"],
+               [[t, f"{a:.6f}", f"{b:.6f}"] for t, a, b in zip(tolerances, tol["prst"], tol["pca"])])
+    _line_chart(out / "orientation_tolerance.png", list(tolerances),
+                {METHOD_LABELS[m]: tol[m] for m in tol}, "tolerance (degrees)",
+                "Accuracy versus tolerance (2000 events per window)", hline=10)
+
+    sizes = sorted(set(int(n) for n in window_sizes) | {2000})
+    ws = {m: [float(np.mean(_select(records, m, OrientationConfig(n, dt))["error_deg"] <= 10.0)) for n in sizes]
+          for m in ("prst", "pca")}
+    nwin = [int(len(_select(records, "prst", OrientationConfig(n, dt)))) for n in sizes]
+    _write_csv(out / "orientation_window_size.csv", ["n_events", "n_windows", "prst", "pca"],
+               [[n, k, f"{a:.6f}", f"{b:.6f}"] for n, k, a, b in zip(sizes, nwin, ws["prst"], ws["pca"])])
+    _line_chart(out / "orientation_window_size.png", sizes, {METHOD_LABELS[m]: ws[m] for m in ws},
+                "events per window", "Accuracy within ±10° versus window size", log_x=True)
+
+    noise: dict[str, Any] = {}
+    if noise_ablation:
+        alt = configs[-1]
+        for cfg in (main, alt):
+            key = f"dt={cfg.noise_dt_us}" if cfg.noise_dt_us else "off"
+            noise[key] = {m: accuracy_by_class(_select(records, m, cfg))["_overall"] for m in ("prst", "pca")}
+        (out / "orientation_noise.md").write_text(
+            "# Background-activity filter: with and without (2000 events per window, ±10°)\n\n"
+            + _md_table(["filter", "PRST+NDIST (%)", "PCA (%)"],
+                        [[k, _pct(v["prst"]), _pct(v["pca"])] for k, v in noise.items()])
+        )
+        _write_csv(out / "orientation_noise.csv", ["filter", "prst", "pca"],
+                   [[k, f"{v['prst']:.6f}", f"{v['pca']:.6f}"] for k, v in noise.items()])
+
+    _write_csv(out / "orientation_windows.csv", list(RECORD_DTYPE.names),
+               records.tolist())
+    results = {
+        "dataset": str(dataset_dir),
+        "noise_dt_us": dt,
+        "params": {k: v for k, v in params.items()},
+        "table_ii": rows,
+        "tolerance": {"tolerance_deg": list(tolerances), **tol},
+        "window_size": {"n_events": sizes, "n_windows": nwin, **ws},
+        "noise": noise,
+        "median_error_deg": {m: float(np.median(_select(records, m, main)["error_deg"])) for m in ("prst", "pca")},
+        "unreliable": {m: float(np.mean(~_select(records, m, main)["reliable"])) for m in ("prst", "pca")},
+    }
+    (out / "orientation_results.json").write_text(json.dumps(results, indent=1, default=float))
+    return results
+
+
+def orientation_report_section(results: dict[str, Any]) -> Any:
+    """The report page's Table II section (:class:`dvsgrasp.evaluate._report.ReportSection`)."""
+    from ._report import ReportSection
+
+    overall = next(r for r in results["table_ii"] if r["class"] == "overall")
+    paras = [
+        "Each benchmark recording is cut into windows of 2000 events; the background-activity filter runs over "
+        f"the stream (support time {results['noise_dt_us']} µs). An estimate is correct when its circular error "
+        "(mod 180°) to the recording's ground-truth axis is at most 10°.",
+        f"**Overall: PRST+NDIST {_pct(overall['prst'])} %, PCA {_pct(overall['pca'])} %** "
+        f"(paper: {PAPER_OVERALL[0]} % and {PAPER_OVERALL[1]} %).",
+    ]
+    figures = [("table_ii.png", "Per-class accuracy within ±10°; black ticks: the paper."),
+               ("orientation_tolerance.png", "Accuracy versus tolerance."),
+               ("orientation_window_size.png", "Accuracy within ±10° versus events per window.")]
+    md = ["table_ii.md"] + (["orientation_noise.md"] if results.get("noise") else [])
+    return ReportSection(title="Table II: orientation estimation", paragraphs=paras, markdown=md, figures=figures,
+                         downloads=["table_ii.csv", "orientation_tolerance.csv", "orientation_window_size.csv",
+                                    "orientation_windows.csv", "orientation_results.json"])
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# the real DVS128 recordings (no ground truth)
+
+
+def real_orientation(
+    paths: Sequence[str | os.PathLike[str]],
+    out_dir: str | os.PathLike[str],
+    *,
+    n_events: int = 2000,
+    noise_dt_us: int | None = None,
+    n_frames: int = 12,
+    agree_deg: float = 10.0,
+) -> dict[str, Any]:
+    """Both estimators on real recordings: agreement, angle over time, frames with both axes.
+
+    For each file, written into ``out_dir`` (named after the file): ``<stem>_angles.png`` (the angle of each
+    window over time, both methods, with and without the noise filter), ``<stem>_frames.png`` (``n_frames``
+    windows evenly spread, both axes overlaid) and ``<stem>_angles.csv``; ``real_orientation.json`` and
+    ``real_orientation.md`` hold the agreement numbers (PRST and PCA within ``agree_deg``).
+    """
+    from ..io import read_events
+    from ..orientation import angle_error, estimate_orientation
+    from ..windows import DEFAULT_BA_DT_US, BackgroundActivityFilter, count_windows
+
+    dt = DEFAULT_BA_DT_US if noise_dt_us is None else int(noise_dt_us)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    summary: dict[str, Any] = {}
+    for path in paths:
+        rec = read_events(path)
+        stem = Path(path).stem
+        rows = []
+        shown = []
+        n_win = len(rec.events) // n_events
+        pick = set(np.linspace(0, max(n_win - 1, 0), min(n_frames, n_win)).astype(int).tolist())
+        filters = {"filtered": BackgroundActivityFilter(rec.sensor_size, dt) if dt else None, "raw": None}
+        for k, w in count_windows(rec.events, n_events):
+            res = {}
+            for name, ba in filters.items():
+                used = ba(w) if ba is not None else w
+                for m in ("prst", "pca"):
+                    res[(name, m)] = estimate_orientation(used, rec.sensor_size, method=m, noise_filter=None)
+                if name == "filtered" and k in pick:
+                    shown.append((k, w, used, res[(name, "prst")], res[(name, "pca")]))
+            rows.append((k, int(w["t"][0]), int(w["t"][-1]), res))
+        summary[stem] = _real_summary(rows, agree_deg, angle_error)
+        _real_angles_figure(out / f"{stem}_angles.png", rows, stem, rec.events["t"][0] if len(rec.events) else 0)
+        _real_frames_figure(out / f"{stem}_frames.png", shown, rec.sensor_size, stem)
+        _write_csv(out / f"{stem}_angles.csv",
+                   ["window", "t_start_us", "t_end_us", "prst_deg", "pca_deg", "prst_raw_deg", "pca_raw_deg",
+                    "prst_reliable", "n_used"],
+                   [[k, t0, t1] + [f"{res[key].angle_deg:.3f}" for key in
+                                   (("filtered", "prst"), ("filtered", "pca"), ("raw", "prst"), ("raw", "pca"))]
+                    + [int(res[("filtered", "prst")].reliable), res[("filtered", "prst")].n_used]
+                    for k, t0, t1, res in rows])
+    (out / "real_orientation.json").write_text(json.dumps(summary, indent=1))
+    lines = [[s, v["n_windows"], _pct(v["agree_filtered"]), _pct(v["agree_raw"]), _pct(v["reliable_filtered"]),
+              f"{v['kept_fraction']:.3f}"] for s, v in summary.items()]
+    (out / "real_orientation.md").write_text(
+        f"# Real DVS128 recordings: PRST+NDIST and PCA within ±{agree_deg:g}° of each other\n\n"
+        + _md_table(["recording", "windows", "agree, filtered (%)", "agree, no filter (%)", "PRST reliable (%)",
+                     "events kept by the filter"], lines)
+    )
+    return summary
+
+
+def _real_summary(rows: list, agree_deg: float, angle_error: Any) -> dict[str, Any]:
+    def agree(name: str) -> float:
+        e = [angle_error(r[(name, "prst")].angle_deg, r[(name, "pca")].angle_deg)
+             for _, _, _, r in rows]
+        e = np.array([v for v in e if np.isfinite(v)])
+        return float(np.mean(e <= agree_deg)) if len(e) else float("nan")
+
+    kept = [r[("filtered", "prst")].n_used for _, _, _, r in rows]
+    raw = [r[("raw", "prst")].n_used for _, _, _, r in rows]
+    return {
+        "n_windows": len(rows),
+        "agree_filtered": agree("filtered"),
+        "agree_raw": agree("raw"),
+        "reliable_filtered": float(np.mean([r[("filtered", "prst")].reliable for _, _, _, r in rows])) if rows else float("nan"),
+        "kept_fraction": float(np.sum(kept) / max(np.sum(raw), 1)),
+        "filter_changes_prst_deg_median": float(np.nanmedian([
+            angle_error(r[("filtered", "prst")].angle_deg, r[("raw", "prst")].angle_deg) for _, _, _, r in rows
+        ])) if rows else float("nan"),
+    }
+
+
+def _real_angles_figure(path: Path, rows: list, name: str, t_first: int) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = np.array([(t0 + t1) / 2 for _, t0, t1, _ in rows]) / 1e6
+    fig, axes = plt.subplots(2, 1, figsize=(10, 5.6), sharex=True)
+    for ax, name_f, title in ((axes[0], "filtered", "with the background-activity filter"),
+                              (axes[1], "raw", "without a noise filter")):
+        for m, color in (("prst", "#c0392b"), ("pca", "#2e6fbf")):
+            a = np.array([r[(name_f, m)].angle_deg for _, _, _, r in rows])
+            ax.plot(t, a, ".", ms=4, color=color, label={"prst": "PRST+NDIST", "pca": "PCA"}[m])
+        ax.set_ylim(-92, 92)
+        ax.set_yticks([-90, -45, 0, 45, 90])
+        ax.set_ylabel("angle (deg from +y)")
+        ax.set_title(f"{name}: {title}", fontsize=10)
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper right", fontsize=8)
+    axes[1].set_xlabel("time of the window (s)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def _real_frames_figure(path: Path, shown: list, sensor_size: tuple[int, int], name: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..viz import draw_orientation
+
+    n = len(shown)
+    cols = min(6, max(n, 1))
+    rows_n = max(1, -(-n // cols))
+    fig, axes = plt.subplots(rows_n, cols, figsize=(2.6 * cols, 2.9 * rows_n), squeeze=False)
+    for ax in axes.ravel():
+        ax.axis("off")
+    for ax, (k, w, used, prst, pca) in zip(axes.ravel(), shown):
+        draw_orientation(ax, w, sensor_size, {"PRST+NDIST": prst, "PCA": pca})
+        a = "--" if not np.isfinite(prst.angle_deg) else f"{prst.angle_deg:+.0f}°"
+        b = "--" if not np.isfinite(pca.angle_deg) else f"{pca.angle_deg:+.0f}°"
+        ax.set_title(f"window {k}: PRST {a}, PCA {b}", fontsize=8)
+    handles = [plt.Line2D([], [], color="#1e8449", lw=2, label="PRST+NDIST axis"),
+               plt.Line2D([], [], color="black", lw=1.5, ls="--", label="PCA axis"),
+               plt.Line2D([], [], color="#999999", lw=1, label="98 % box (filtered)")]
+    fig.legend(handles=handles, loc="lower center", ncol=3, fontsize=8)
+    fig.suptitle(f"{name}: windows of 2000 events (ON red, OFF blue), y up", fontsize=10)
+    fig.tight_layout(rect=(0, 0.05, 1, 0.96))
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
