@@ -1,0 +1,85 @@
+"""Table II on a tiny benchmark built from analytic shapes; the orient and evaluate commands."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from dvsgrasp.cli import main
+from dvsgrasp.events import Recording
+from dvsgrasp.evaluate import OrientationConfig, accuracy_by_class, evaluate_orientation, orientation_records, orientation_table
+from dvsgrasp.io import write_events
+from test_orientation_shapes import shape_events
+
+
+@pytest.fixture(scope="module")
+def tiny_benchmark(tmp_path_factory):
+    root = tmp_path_factory.mktemp("bench")
+    rows = []
+    for cls, shape in (("pen", "ellipse"), ("wallet", "rectangle")):
+        (root / cls).mkdir()
+        for i, angle in enumerate((-60.0, 0.0, 35.0)):
+            ev = np.concatenate([shape_events(shape, angle, n_events=2000, seed=10 * i + s) for s in range(3)])
+            ev["t"] = np.arange(len(ev)) * 10  # one stream, 10 µs apart
+            name = f"{cls}/{cls}_r{int(angle):+03d}.aedat"
+            write_events(root / name, Recording(ev, 128, 128))
+            rows.append({"file": name, "class": cls, "instance": 0, "pose": "front", "rotation_deg": angle,
+                         "axis_deg": angle, "grasps": ["pinch"], "split": "seen"})
+    with open(root / "manifest.jsonl", "w") as f:
+        f.writelines(json.dumps(r) + "\n" for r in rows)
+    return root
+
+
+def test_records_and_table(tiny_benchmark):
+    cfgs = (OrientationConfig(2000, 0), OrientationConfig(1000, 0))
+    rec = orientation_records(tiny_benchmark, cfgs)
+    assert len(rec) == 6 * (3 + 6) * 2  # 6 recordings x (3 + 6 windows) x 2 methods
+    assert set(rec["method"]) == {"prst", "pca"} and np.all(rec["error_deg"] >= 0)
+    acc = accuracy_by_class(rec[(rec["method"] == "prst") & (rec["n_events"] == 2000)])
+    assert acc["pen"] == 1.0 and acc["wallet"] == 1.0 and acc["_overall"] == 1.0
+    rows = orientation_table(rec, config=OrientationConfig(2000, 0))
+    assert [r["class"] for r in rows] == ["pen", "wallet", "overall", "class mean"]
+    assert rows[0]["paper_prst"] == 100.0 and rows[2]["n_windows"] == 18
+    # the same windows with two workers give the same records (order aside)
+    rec2 = orientation_records(tiny_benchmark, cfgs, workers=2)
+    assert sorted(rec2.tolist()) == sorted(rec.tolist())
+
+
+def test_evaluate_writes_the_tables_and_curves(tiny_benchmark, tmp_path):
+    res = evaluate_orientation(tiny_benchmark, tmp_path, window_sizes=(1000, 2000), tolerances=(1, 5, 10),
+                               noise_dt_us=0, progress=False)
+    for name in ("table_ii.md", "table_ii.csv", "table_ii.png", "orientation_tolerance.csv", "orientation_tolerance.png",
+                 "orientation_window_size.csv", "orientation_window_size.png", "orientation_noise.md",
+                 "orientation_windows.csv", "orientation_results.json"):
+        assert (tmp_path / name).stat().st_size > 0, name
+    with open(tmp_path / "table_ii.csv") as f:
+        table = list(csv.DictReader(f))
+    assert table[-2]["class"] == "overall" and float(table[-2]["prst"]) == 1.0
+    assert res["tolerance"]["prst"][-1] == 1.0 and res["tolerance"]["prst"] == sorted(res["tolerance"]["prst"])
+    assert set(res["noise"]) == {"off", "dt=10000"}
+    assert json.loads((tmp_path / "orientation_results.json").read_text())["window_size"]["n_events"] == [1000, 2000]
+
+
+def test_evaluate_command_and_report(tiny_benchmark, tmp_path, capsys):
+    assert main(["evaluate", str(tiny_benchmark), "--report", str(tmp_path), "--window-sizes", "2000",
+                 "--no-progress", "--no-noise-ablation"]) == 0
+    assert "PRST+NDIST 100.00 %" in capsys.readouterr().out
+    assert (tmp_path / "index.html").is_file() and (tmp_path / "table_ii.md").is_file()
+    assert main(["evaluate", str(tmp_path / "nothing"), "--report", str(tmp_path)]) == 1
+    assert "no manifest.jsonl" in capsys.readouterr().err
+
+
+def test_orient_command_prints_one_json_line_per_window(tiny_benchmark, capsys):
+    path = str(tiny_benchmark / "pen" / "pen_r+35.aedat")
+    assert main(["orient", path, "--json", "--noise-filter", "0", "--diagnostics"]) == 0
+    lines = [json.loads(s) for s in capsys.readouterr().out.splitlines()]
+    assert [d["window"] for d in lines] == [0, 1, 2]
+    for d in lines:
+        assert {"file", "window", "t_start_us", "t_end_us", "n_events", "angle_deg", "reliable"} <= set(d)
+        assert d["n_events"] == 2000 and abs(d["angle_deg"] - 35.0) < 5.0 and len(d["symmetry"]) == 36
+    assert main(["orient", path, "--method", "pca", "--window", "3000"]) == 0
+    out = capsys.readouterr().out
+    assert out.count("window") == 2 and "angle" in out
