@@ -19,6 +19,7 @@ from __future__ import annotations
 import json
 import os
 import time
+import warnings
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict
 from pathlib import Path
@@ -188,6 +189,10 @@ def build_benchmark(
     elapsed = time.perf_counter() - t0
 
     rows = [row for rs, _ in results for row in rs]
+    short = [r["file"] for r in rows if r["n_events"] < min_events]
+    if short:
+        warnings.warn(f"{len(short)} recordings hold fewer than {min_windows} full windows of {WINDOW_EVENTS} events "
+                      f"(the object moved too little in the longest recording time), e.g. {short[0]}", stacklevel=2)
     if contact_sheet is not None:
         labels = [(t[1], t[2], t[3]) for t in tasks]
         save_contact_sheet(contact_sheet, labels, [p for _, p in results], preview_rot)

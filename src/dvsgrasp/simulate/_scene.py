@@ -66,7 +66,7 @@ class MotionConfig:
     """
 
     frame_rate_hz: float = 1000.0
-    speed_px_s: float = 110.0
+    speed_px_s: float = 140.0
     tremor_px: float = 0.3
     wobble_deg: float = 1.5
     approach_per_s: float = 0.15
@@ -134,20 +134,34 @@ def _bbox(texture: ObjectTexture, cx: np.ndarray, cy: np.ndarray, theta: np.ndar
     return np.array([px.min(), px.max(), py.min(), py.max()])
 
 
-def _render(texture: ObjectTexture, cx: float, cy: float, theta: float, scale: float,
-            rows: slice, cols: slice) -> np.ndarray:
-    """Reflectance of the sensor pixels ``[rows, cols]`` (pixel centres, y up) for one pose."""
+def _sample(texture: ObjectTexture, cx: Any, cy: Any, theta: Any, scale: Any,
+            px: np.ndarray, py: np.ndarray) -> np.ndarray:
+    """Reflectance at sensor points ``(px, py)`` (pixel centres, y up) for poses: bilinear resample.
+
+    Pose parameters and points broadcast against each other (e.g. poses (F, 1) × points (1, P)).
+    The texture has a white margin, so clipping coordinates to it samples white outside the object.
+    """
     a = np.deg2rad(theta)
-    k = texture.oversample / scale
-    c, s = np.cos(a), np.sin(a)
+    k = texture.oversample / np.asarray(scale, dtype=np.float64)
+    kc, ks = k * np.cos(a), k * np.sin(a)
     cr, cc = texture.center
-    dx0 = cols.start + 0.5 - cx
-    dy0 = rows.start + 0.5 - cy
-    matrix = np.array([[k * c, -k * s], [k * s, k * c]])
-    offset = np.array([k * (-s * dx0 + c * dy0) + cr, k * (c * dx0 + s * dy0) + cc])
-    shape = (rows.stop - rows.start, cols.stop - cols.start)
-    return ndimage.affine_transform(texture.image, matrix, offset, output_shape=shape, order=1,
-                                    mode="constant", cval=1.0, prefilter=False)
+    n = texture.image.shape[0]
+    # object coordinates u = R(−θ)·(p − centre)/scale, then texture row/col (affine in px, py)
+    f32 = np.float32
+    row = f32(1) * kc * py - ks * px + (cr - kc * cy + ks * cx)
+    col = f32(1) * kc * px + ks * py + (cc - kc * cx - ks * cy)
+    row = np.clip(row.astype(f32, copy=False), 0.0, n - 1.001)
+    col = np.clip(col.astype(f32, copy=False), 0.0, n - 1.001)
+    r0 = row.astype(np.int32)
+    c0 = col.astype(np.int32)
+    fr = row - r0
+    fc = col - c0
+    flat = texture.image.ravel()
+    i = r0 * n + c0
+    v00, v01, v10, v11 = flat[i], flat[i + 1], flat[i + n], flat[i + (n + 1)]
+    top = v00 + fc * (v01 - v00)
+    bottom = v10 + fc * (v11 - v10)
+    return top + fr * (bottom - top)
 
 
 def simulate_recording(
@@ -211,33 +225,65 @@ def simulate_recording(
 
     dt_us = int(round(1e6 / motion.frame_rate_hz))
     max_frames = int(max_duration_s * 1e6 / dt_us)
-    chunk = 16
     W, H = sensor.width, sensor.height
-    prev_box = None
+    # The scene as the sensor last saw it, and the sensor's pixel centres.
+    gx, gy = np.meshgrid(np.arange(W, dtype=np.float32) + 0.5, np.arange(H, dtype=np.float32) + 0.5)
+    cx, cy, th, sc = traj.at(np.zeros(1))
+    scene = _sample(texture, cx[0], cy[0], th[0], sc[0], gx, gy).ravel()
+    dvs.reset(scene.reshape(H, W), 0)
+    # Frames go in chunks. Per chunk, only the pixels the object's motion can change are simulated:
+    # those whose value differs between the chunk's ends, grown by the chunk's largest displacement
+    # (so an edge or a thin line that passes a pixel within the chunk is caught), plus any pixel
+    # whose photoreceptor has not yet settled. The rest of the array is at rest, which is exact.
+    chunk = 8
     t_us = 0
-    started = False
-    frame_index = 0
+    gxf, gyf = gx.ravel(), gy.ravel()
+    prev_pix = np.zeros(0, np.intp)
+    mark = np.zeros(W * H, bool)
+    frame_index = 1
+    x0, x1, y0, y1 = texture.extent
+    corners = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
     while frame_index <= max_frames:
         idx = np.arange(frame_index, min(frame_index + chunk, max_frames + 1))
-        cx, cy, th, sc = traj.at(idx * dt_us * 1e-6)
-        box = _bbox(texture, cx, cy, th, sc)
-        both = box if prev_box is None else np.array([min(box[0], prev_box[0]), max(box[1], prev_box[1]),
-                                                      min(box[2], prev_box[2]), max(box[3], prev_box[3])])
-        prev_box = box
-        x0 = int(np.clip(np.floor(both[0]) - 2, 0, W))
-        x1 = int(np.clip(np.ceil(both[1]) + 2, 0, W))
-        y0 = int(np.clip(np.floor(both[2]) - 2, 0, H))
-        y1 = int(np.clip(np.ceil(both[3]) + 2, 0, H))
-        rows, cols = slice(y0, max(y1, y0 + 1)), slice(x0, max(x1, x0 + 1))
-        for j, i in enumerate(idx):
-            t_us = int(i) * dt_us
-            if not started:
-                full = _render(texture, cx[j], cy[j], th[j], sc[j], slice(0, H), slice(0, W))
-                dvs.reset(full, t_us)
-                started = True
-                continue
-            frame = _render(texture, cx[j], cy[j], th[j], sc[j], rows, cols)
-            dvs.step(frame, t_us, region=(rows, cols))
+        cx, cy, th, sc = traj.at(np.concatenate(([idx[0] - 1], idx)) * dt_us * 1e-6)
+        bx0, bx1, by0, by1 = _bbox(texture, cx, cy, th, sc)
+        xa, xb = int(np.clip(np.floor(bx0) - 2, 0, W)), int(np.clip(np.ceil(bx1) + 2, 0, W))
+        ya, yb = int(np.clip(np.floor(by0) - 2, 0, H)), int(np.clip(np.ceil(by1) + 2, 0, H))
+        if xb > xa and yb > ya:
+            bgx, bgy = gx[ya:yb, xa:xb], gy[ya:yb, xa:xb]
+            box_idx = (np.arange(ya, yb)[:, None] * W + np.arange(xa, xb)[None, :])
+            end = _sample(texture, cx[-1], cy[-1], th[-1], sc[-1], bgx, bgy)
+            changed = np.abs(end - scene[box_idx]) > 1e-4
+            # largest displacement of the object's corners over the chunk
+            a = np.deg2rad(th)[:, None]
+            pxs = cx[:, None] + sc[:, None] * (np.cos(a) * corners[:, 0] - np.sin(a) * corners[:, 1])
+            pys = cy[:, None] + sc[:, None] * (np.sin(a) * corners[:, 0] + np.cos(a) * corners[:, 1])
+            reach = int(np.ceil(np.hypot(np.ptp(pxs, axis=0), np.ptp(pys, axis=0)).max())) + 1
+            active = ndimage.binary_dilation(changed, iterations=reach) if changed.any() else changed
+            active |= ~dvs.settled(scene[box_idx], box_idx)
+            pix = box_idx[active]
+        else:
+            pix = np.zeros(0, np.intp)
+        if len(prev_pix):  # pixels left behind by the box whose photoreceptor is still catching up
+            behind = prev_pix[~dvs.settled(scene[prev_pix], prev_pix)]
+            if len(behind):
+                mark[pix] = True
+                mark[behind] = True
+                pix = np.flatnonzero(mark)
+                mark[pix] = False
+        prev_pix = pix
+        apx, apy = gxf[pix], gyf[pix]
+        times = idx * dt_us
+        t_us = int(times[-1])
+        values = _sample(texture, cx[1:, None], cy[1:, None], th[1:, None], sc[1:, None], apx[None], apy[None])
+        dvs.step_many(values, times, pix)
+        if len(pix):
+            scene[pix] = values[-1]
+        if xb > xa and yb > ya:
+            mark[pix] = True  # the simulated pixels already hold their last value
+            inside = ~mark[box_idx]
+            mark[pix] = False
+            scene[box_idx[inside]] = end[inside]
         frame_index = int(idx[-1]) + 1
         if dvs.n_signal >= min_events:
             break

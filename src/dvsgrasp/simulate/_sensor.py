@@ -55,8 +55,10 @@ class SensorConfig:
         Pixel array size (DVS128: 128 × 128).
     threshold_on, threshold_off : float
         Mean ON / OFF contrast threshold, as a change of natural-log intensity. The DVS128 paper
-        reports thresholds settable down to ~10 % contrast and uses ~15 %; the default 0.25 (≈ 28 %)
-        is a typical jAER bias setting and gives the real recordings' 2–3 events per edge pixel.
+        reports thresholds settable down to ~10 % contrast and uses ~15 %; ON and OFF are set by
+        separate biases and are rarely equal. The defaults (0.21 ≈ 23 % ON, 0.29 ≈ 34 % OFF, mean
+        0.25) are within typical jAER bias settings and reproduce the real DVS128 pen recordings'
+        2–3 events per edge pixel and their ON-heavy polarity balance (``docs/realism.md``).
     threshold_mismatch : float
         Pixel-to-pixel standard deviation of the thresholds (log units). DVS128: 2.1 % contrast.
     refractory_us : int
@@ -78,8 +80,8 @@ class SensorConfig:
 
     width: int = 128
     height: int = 128
-    threshold_on: float = 0.25
-    threshold_off: float = 0.25
+    threshold_on: float = 0.21
+    threshold_off: float = 0.29
     threshold_mismatch: float = 0.021
     refractory_us: int = 300
     cutoff_hz: float = 300.0
@@ -137,7 +139,7 @@ class DvsSensor:
         self.config = config or SensorConfig()
         c = self.config
         fixed = np.random.default_rng(seed)
-        shape = (c.height, c.width)
+        shape = c.height * c.width  # the state is kept flat: index y * width + x
         # The fixed pattern of this chip. Threshold mismatch: Gaussian, clipped so that no pixel has a
         # (non-physical) near-zero threshold.
         floor = 0.2 * min(c.threshold_on, c.threshold_off)
@@ -172,110 +174,169 @@ class DvsSensor:
         """Start at time ``t_us`` with every pixel at rest on ``frame`` (shape ``(height, width)``)."""
         frame = np.asarray(frame, dtype=np.float64)
         self._check(frame)
-        log = self.log_intensity(frame)
+        log = self.log_intensity(frame).ravel()
         self._filtered = log
         # memory = signal − d with d uniform in (−C_off, C_on): the pixels start at random phase.
         d = self._phase * (self.threshold_on + self.threshold_off) - self.threshold_off
         self._memory = log - 0.999 * d
-        self._last_us = np.full(frame.shape, np.iinfo(np.int64).min // 2, dtype=np.int64)
+        self._last_us = np.full(log.shape, np.iinfo(np.int64).min // 2, dtype=np.int64)
         self._t_us = int(t_us)
         self._t0_us = int(t_us)
         self._chunks = []
         self.n_signal = 0
 
-    def step(self, frame: np.ndarray, t_us: int, region: tuple[slice, slice] | None = None) -> int:
+    def step(
+        self,
+        frame: np.ndarray,
+        t_us: int,
+        region: tuple[slice, slice] | None = None,
+        pixels: np.ndarray | None = None,
+    ) -> int:
         """Advance to time ``t_us`` where the scene is ``frame``; return the number of new signal events.
 
         Parameters
         ----------
-        frame : ndarray, shape (height, width), or the shape of ``region``
-            Linear intensity, white background = 1.
+        frame : ndarray
+            Linear intensity (white background = 1): shape (height, width); or the shape of
+            ``region``; or, with ``pixels``, one value per listed pixel.
         t_us : int
             Time of the frame (µs), later than the previous one.
         region : (slice, slice), optional
             Rows and columns that ``frame`` covers; pixels outside stay at rest.
+        pixels : array of int, optional
+            Flat pixel indices (``y * width + x``, distinct) that ``frame`` gives values for; the
+            others stay at rest.
 
         Raises
         ------
         ValueError
             Called before :meth:`reset`, time not increasing, or a frame of the wrong shape.
         """
+        c = self.config
+        frame = np.asarray(frame, dtype=np.float64)
+        if pixels is not None:
+            idx = np.asarray(pixels, dtype=np.intp)
+            if frame.shape != idx.shape:
+                raise ValueError(f"{frame.size} values for {idx.size} pixels")
+        elif region is not None:
+            rows, cols = region
+            r = np.arange(c.height)[rows]
+            q = np.arange(c.width)[cols]
+            if frame.shape != (len(r), len(q)):
+                raise ValueError(f"frame has shape {frame.shape}, its region is {(len(r), len(q))}")
+            idx = (r[:, None] * c.width + q[None, :]).ravel()
+        else:
+            self._check(frame)
+            idx = np.arange(c.width * c.height)
+        return self.step_many(frame.reshape(1, -1), [t_us], idx)
+
+    def step_many(self, frames: np.ndarray, times_us: np.ndarray | list[int], pixels: np.ndarray) -> int:
+        """Advance through several frames that change only ``pixels``; return the new signal events.
+
+        Parameters
+        ----------
+        frames : ndarray, shape (n_frames, n_pixels)
+            Linear intensity of the listed pixels in each frame.
+        times_us : array of int, shape (n_frames,)
+            Frame times (µs), strictly increasing, after the previous frame.
+        pixels : array of int, shape (n_pixels,)
+            Distinct flat pixel indices ``y * width + x``; the other pixels stay at rest.
+
+        Raises
+        ------
+        ValueError
+            Called before :meth:`reset`, times not increasing, or shapes that do not match.
+        """
         if self._filtered is None or self._t_us is None:
             raise ValueError("DvsSensor.step called before reset")
-        t_us = int(t_us)
-        dt = t_us - self._t_us
-        if dt <= 0:
-            raise ValueError(f"frame time {t_us} µs is not after the previous frame ({self._t_us} µs)")
         c = self.config
-        rows, cols = region if region is not None else (slice(0, c.height), slice(0, c.width))
-        frame = np.asarray(frame, dtype=np.float64)
-        filt = self._filtered[rows, cols]
-        mem = self._memory[rows, cols]
-        if frame.shape != filt.shape:
-            raise ValueError(f"frame has shape {frame.shape}, its region is {filt.shape}")
-
-        log = self.log_intensity(frame)
-        # First-order low-pass, exact for an input held over the interval; f_3dB ∝ photocurrent.
-        rate = (2.0 * np.pi * c.cutoff_hz * 1e-6) * np.maximum(frame, 0.05)
-        gain = -np.expm1(-rate * dt)
-        new = filt + gain * (log - filt)
-
-        d0 = filt - mem
-        d1 = new - mem
-        th_on = self.threshold_on[rows, cols]
-        th_off = self.threshold_off[rows, cols]
-        n_on = np.floor(d1 / th_on)
-        n_off = np.floor(-d1 / th_off)
-        active_on = n_on >= 1
-        active_off = n_off >= 1
-        self._filtered[rows, cols] = new
-        mem += np.where(active_on, n_on * th_on, 0.0) - np.where(active_off, n_off * th_off, 0.0)
-        self._memory[rows, cols] = mem
-
-        n_new = 0
+        idx = np.asarray(pixels, dtype=np.intp)
+        frames = np.asarray(frames, dtype=np.float64)
+        times = np.asarray(times_us, dtype=np.int64)
+        if frames.ndim != 2 or frames.shape != (len(times), len(idx)):
+            raise ValueError(f"frames have shape {frames.shape}, expected ({len(times)}, {len(idx)})")
+        dts = np.diff(np.concatenate(([self._t_us], times)))
+        if len(dts) and dts.min() <= 0:
+            k = int(np.argmax(dts <= 0))
+            prev = self._t_us if k == 0 else int(times[k - 1])
+            raise ValueError(f"frame time {int(times[k])} µs is not after the previous frame ({prev} µs)")
+        if len(idx) == 0 or len(times) == 0:
+            if len(times):
+                self._t_us = int(times[-1])
+            return 0
+        # Gather the pixels' state once, run the frames on compact arrays, scatter it back.
+        filt = self._filtered[idx]
+        mem = self._memory[idx]
+        last = self._last_us[idx]
+        th_on = self.threshold_on[idx]
+        th_off = self.threshold_off[idx]
+        log = self.log_intensity(frames)
+        # First-order low-pass, exact for an input held over each interval; f_3dB ∝ photocurrent.
+        gain = -np.expm1(-(2.0 * np.pi * c.cutoff_hz * 1e-6) * np.maximum(frames, 0.05) * dts[:, None])
         t_prev = self._t_us
-        row0 = rows.start or 0
-        col0 = cols.start or 0
-        last = self._last_us[rows, cols]
-        for active, n, th, pol in ((active_on, n_on, th_on, 1), (active_off, n_off, th_off, 0)):
-            iy, ix = np.nonzero(active)
-            if len(iy) == 0:
-                continue
-            n_pix = n[iy, ix].astype(np.int64)
-            slope = np.abs(d1[iy, ix] - d0[iy, ix])  # log change over the interval (> 0 here)
-            step = th[iy, ix] / slope * dt  # µs between successive crossings
-            # the j-th crossing (j = 1..n) is at level j·C from the memory: time fraction (j·C − d0)/(d1 − d0)
-            signed_d0 = d0[iy, ix] if pol else -d0[iy, ix]
-            t_first = t_prev + (th[iy, ix] - signed_d0) / slope * dt
-            # Refractory period, in closed form for evenly spaced crossings: skip to the first crossing
-            # at least refractory_us after the pixel's last event, then keep every m-th.
-            start = (last[iy, ix] + c.refractory_us).astype(np.float64)
-            k0 = np.maximum(0.0, np.ceil((start - t_first + 1e-6) / step)).astype(np.int64)
-            m = np.maximum(1, np.ceil((c.refractory_us + 1e-6) / step)).astype(np.int64)
-            kept = np.maximum(0, -((k0 - n_pix) // m))  # ceil((n − k0)/m), ≥ 0
-            total = int(kept.sum())
-            if total == 0:
-                continue
-            owner = np.repeat(np.arange(len(iy)), kept)
-            offsets = np.arange(total) - np.repeat(np.cumsum(kept) - kept, kept)
-            k = k0[owner] + offsets * m[owner]
-            t = np.floor(t_first[owner] + k * step[owner]).astype(np.int64)
-            np.minimum(t, t_us, out=t)
-            ev = np.empty(total, dtype=EVENT_DTYPE)
-            ev["t"] = t
-            ev["x"] = ix[owner] + col0
-            ev["y"] = iy[owner] + row0
-            ev["p"] = pol
-            self._chunks.append(ev)
-            # the last kept event of each pixel
-            last_idx = np.cumsum(kept)[kept > 0] - 1
-            sel = kept > 0
-            last[iy[sel], ix[sel]] = t[last_idx]
-            n_new += total
-        self._last_us[rows, cols] = last
-        self._t_us = t_us
-        self.n_signal += n_new
-        return n_new
+        total = 0
+        for f in range(len(times)):
+            new = filt + gain[f] * (log[f] - filt)
+            d1 = new - mem
+            fire = (d1 >= th_on) | (d1 <= -th_off)
+            if fire.any():
+                j = np.nonzero(fire)[0]
+                total += self._emit(idx, j, filt[j] - mem[j], d1[j], th_on[j], th_off[j], mem, last,
+                                    t_prev, int(times[f]))
+            filt = new
+            t_prev = int(times[f])
+        self._filtered[idx] = filt
+        self._memory[idx] = mem
+        self._last_us[idx] = last
+        self._t_us = int(times[-1])
+        self.n_signal += total
+        return total
+
+    def _emit(self, idx: np.ndarray, j: np.ndarray, d0: np.ndarray, d1: np.ndarray, th_on: np.ndarray,
+              th_off: np.ndarray, mem: np.ndarray, last: np.ndarray, t_prev: int, t_now: int) -> int:
+        """Events of the firing pixels ``j`` (positions in ``idx``) over one interval; updates mem, last."""
+        c = self.config
+        dt = t_now - t_prev
+        on = d1 > 0
+        th = np.where(on, th_on, th_off)
+        n_pix = np.floor(np.abs(d1) / th).astype(np.int64)
+        mem[j] += np.where(on, n_pix * th, -n_pix * th)
+        # The k-th crossing (k = 0..n−1) is at level (k+1)·C from the memory, reached at the time
+        # fraction ((k+1)·C − d0)/(d1 − d0) of the interval (linear interpolation between frames).
+        slope = np.abs(d1 - d0)  # log change over the interval (> C here)
+        step = th / slope * dt  # µs between successive crossings
+        signed_d0 = np.where(on, d0, -d0)
+        t_first = t_prev + (th - signed_d0) / slope * dt
+        # Refractory period, in closed form for evenly spaced crossings: skip to the first crossing at
+        # least refractory_us after the pixel's last event, then keep every m-th.
+        start = (last[j] + c.refractory_us).astype(np.float64)
+        k0 = np.maximum(0.0, np.ceil((start - t_first + 1e-6) / step)).astype(np.int64)
+        m = np.maximum(1, np.ceil((c.refractory_us + 1e-6) / step)).astype(np.int64)
+        kept = np.maximum(0, -((k0 - n_pix) // m))  # ceil((n − k0)/m), ≥ 0
+        total = int(kept.sum())
+        if total == 0:
+            return 0
+        owner = np.repeat(np.arange(len(j)), kept)
+        ends = np.cumsum(kept)
+        offsets = np.arange(total) - np.repeat(ends - kept, kept)
+        k = k0[owner] + offsets * m[owner]
+        t = np.minimum(np.floor(t_first[owner] + k * step[owner]).astype(np.int64), t_now)
+        pix = idx[j]
+        ev = np.empty(total, dtype=EVENT_DTYPE)
+        ev["t"] = t
+        ev["x"] = pix[owner] % c.width
+        ev["y"] = pix[owner] // c.width
+        ev["p"] = on[owner]
+        self._chunks.append(ev)
+        sel = kept > 0
+        last[j[sel]] = t[ends[sel] - 1]  # each pixel's last kept event
+        return total
+
+    def settled(self, frame: np.ndarray, pixels: np.ndarray, tol: float = 3e-3) -> np.ndarray:
+        """Whether each of ``pixels`` (flat indices) has its photoreceptor within ``tol`` (log units) of ``frame``."""
+        if self._filtered is None:
+            raise ValueError("DvsSensor.settled called before reset")
+        return np.abs(self._filtered[pixels] - self.log_intensity(np.asarray(frame, np.float64))) <= tol
 
     # -- background activity ------------------------------------------------------------------------
     def _noise(self, t0: int, t1: int) -> np.ndarray:

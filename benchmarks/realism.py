@@ -1,0 +1,132 @@
+"""Compare simulated DVS128 recordings with the real DVS128 pen recordings (docs/realism.md).
+
+    python benchmarks/realism.py [--real DIR] [--figure docs/figures/realism_frames.png] [--seed 0]
+
+Prints a Markdown table of per-window measures (10th percentile / median / 90th percentile over
+2000-event windows; see dvsgrasp.simulate._realism) for the two real recordings and for a sample
+of simulated recordings, and saves a side-by-side figure of real and simulated windows.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+
+import numpy as np
+
+from dvsgrasp import read_events
+from dvsgrasp.simulate import CLASSES, render_object, simulate_recording
+from dvsgrasp.simulate._realism import window_stats
+
+MEASURES = [
+    ("rate_hz", "event rate (kev/s)", 1e-3),
+    ("duration_ms", "window duration for 2000 events (ms)", 1.0),
+    ("noise_fraction", "noise fraction (no neighbour within 10 ms)", 1.0),
+    ("on_fraction", "ON fraction", 1.0),
+    ("edge_thickness_px", "edge thickness (px, active px / skeleton px)", 1.0),
+    ("events_per_pixel", "events per active pixel", 1.0),
+]
+REAL_FILES = ["DVS128-2017-03-21-short.aedat", "DVS128-2017-03-21T16-00-20-0700-0.aedat"]
+MOTION_MS = 100.0  # real windows longer than this hold (almost) no motion: the pen was still
+
+
+def _cat(stats: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    return {k: np.concatenate([s[k] for s in stats]) for k in stats[0]}
+
+
+def _pcts(a: np.ndarray, scale: float) -> str:
+    a = a[np.isfinite(a)] * scale
+    p10, p50, p90 = np.percentile(a, [10, 50, 90])
+    fmt = (lambda v: f"{v:.0f}") if abs(p50) >= 10 else (lambda v: f"{v:.2f}")
+    return f"{fmt(p10)} / **{fmt(p50)}** / {fmt(p90)}"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    default_real = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "real" / "colleenpamchen_jAER"
+    ap.add_argument("--real", default=os.environ.get("DVSGRASP_REAL_PEN", str(default_real)))
+    ap.add_argument("--figure", default=None)
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args()
+
+    columns: dict[str, dict[str, np.ndarray]] = {}
+    real_recs = []
+    for name in REAL_FILES:
+        rec = read_events(Path(args.real) / name)
+        real_recs.append(rec)
+        st = window_stats(rec)
+        moving = st["duration_ms"] <= MOTION_MS
+        columns[f"real {name[:24]}… (moving windows, {moving.sum()}/{len(moving)})"] = {k: v[moving] for k, v in st.items()}
+
+    sims, pen_stats, all_stats = [], [], []
+    rots = (-60.0, -15.0, 30.0, 75.0)
+    for c in CLASSES:
+        for inst in range(2):
+            for pose in ("front", "back"):
+                tex = render_object(c, inst, pose, args.seed)
+                for r in rots:
+                    rec = simulate_recording(c, inst, pose, r, args.seed, texture=tex)
+                    st = window_stats(rec)
+                    all_stats.append(st)
+                    if c == "pen":
+                        pen_stats.append(st)
+                    if inst == 0 and pose == "front" and r == 30.0:
+                        sims.append((c, rec))
+    columns[f"simulated pen ({len(pen_stats)} recordings)"] = _cat(pen_stats)
+    columns[f"simulated, all 20 classes ({len(all_stats)} recordings)"] = _cat(all_stats)
+
+    names = list(columns)
+    print("| measure (p10 / **median** / p90 over windows) | " + " | ".join(names) + " |")
+    print("|---|" + "---|" * len(names))
+    for key, label, scale in MEASURES:
+        print(f"| {label} | " + " | ".join(_pcts(columns[n][key], scale) for n in names) + " |")
+
+    if args.figure:
+        _figure(args.figure, real_recs, sims)
+        print(f"\nwrote {args.figure}")
+
+
+def _figure(path: str, real_recs, sims) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Patch
+
+    from dvsgrasp.viz import event_frame_rgb
+
+    N = 2000
+    real_tiles = []
+    for rec in real_recs:
+        st = window_stats(rec)
+        moving = np.nonzero(st["duration_ms"] <= MOTION_MS)[0]
+        for k in moving[np.linspace(0, len(moving) - 1, 3).astype(int)]:
+            real_tiles.append((f"real pen, window {k}\n{st['duration_ms'][k]:.0f} ms", rec.events[k * N:(k + 1) * N]))
+    pick = {c: r for c, r in sims}
+    sim_tiles = []
+    for c in ("pen", "marker", "fork", "bottle", "scissors", "mobile_phone"):
+        rec = pick[c]
+        st = window_stats(rec)
+        sim_tiles.append((f"simulated {c.replace('_', ' ')}, window 1\n{st['duration_ms'][1]:.0f} ms", rec.events[N:2 * N]))
+    fig, axes = plt.subplots(2, 6, figsize=(13, 5.2))
+    for row, tiles in enumerate((real_tiles[:6], sim_tiles)):
+        for ax, (title, ev) in zip(axes[row], tiles):
+            ax.imshow(event_frame_rgb(ev, (128, 128)), origin="lower", interpolation="nearest")
+            ax.set_title(title, fontsize=8)
+            ax.set_xticks([0, 64, 127])
+            ax.set_yticks([0, 64, 127])
+            ax.tick_params(labelsize=6)
+    axes[0][0].set_ylabel("real DVS128\n(y px)", fontsize=8)
+    axes[1][0].set_ylabel("simulated DVS128\n(y px)", fontsize=8)
+    fig.suptitle("2000-event windows: real DVS128 pen recordings (top) and the simulator (bottom); x px right, y px up",
+                 fontsize=9)
+    fig.legend(handles=[Patch(color="red", label="ON"), Patch(color="blue", label="OFF")], loc="lower center", ncol=2,
+               fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0.04, 1, 0.95))
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    main()
