@@ -64,7 +64,7 @@ def test_evaluate_writes_the_tables_and_curves(tiny_benchmark, tmp_path):
 
 
 def test_evaluate_command_and_report(tiny_benchmark, tmp_path, capsys):
-    assert main(["evaluate", str(tiny_benchmark), "--report", str(tmp_path), "--window-sizes", "2000",
+    assert main(["evaluate", str(tiny_benchmark), "--report", str(tmp_path), "--tables", "ii", "--window-sizes", "2000",
                  "--no-progress", "--no-noise-ablation"]) == 0
     assert "PRST+NDIST 100.00 %" in capsys.readouterr().out
     assert (tmp_path / "index.html").is_file() and (tmp_path / "table_ii.md").is_file()

@@ -56,6 +56,8 @@ DEFAULT_NOISE_FILTER = None
 
 #: Default of ``min_symmetry`` (see docs/orientation.md for the evidence).
 DEFAULT_MIN_SYMMETRY = 0.9
+#: Default of ``min_peak_symmetry``.
+DEFAULT_MIN_PEAK_SYMMETRY = 0.9
 
 _NAN = float("nan")
 
@@ -86,6 +88,7 @@ def estimate_orientation(
     edge_threshold: float = DEFAULT_EDGE_THRESHOLD,
     min_symmetry: float = DEFAULT_MIN_SYMMETRY,
     refine: bool = True,
+    min_peak_symmetry: float = DEFAULT_MIN_PEAK_SYMMETRY,
     noise_filter: Any = DEFAULT_NOISE_FILTER,
     pad_square: bool = True,
     min_events: int = 10,
@@ -123,6 +126,9 @@ def estimate_orientation(
         shape, would pick them.
     refine : bool
         Refine the chosen grid axis by a parabola through S(θ) at it and its neighbours (ours, not the paper's).
+    min_peak_symmetry : float
+        A chosen axis whose S is below this marks the window unreliable: no strong mirror symmetry (clutter,
+        a hand, the whole scene moving). Ours; on the benchmark 99 % of windows score ≥ 0.97.
     noise_filter : None, int or BackgroundActivityFilter
         None: no filter. An int: a background-activity filter with that support time (µs) over this window
         alone. A :class:`~dvsgrasp.windows.BackgroundActivityFilter`: applied with its memory (it spans calls).
@@ -213,6 +219,9 @@ def estimate_orientation(
     pool = ok if ok.any() else np.ones_like(ok)
     j = int(np.argmin(np.where(pool, wd, np.inf)))
     grid_angle = float(cand_deg[j])
+    peak = float(sym[cand[j]])
+    if not reason and peak < min_peak_symmetry:
+        reason = f"no strong mirror symmetry (S = {peak:.3f} < {min_peak_symmetry})"
     angle = grid_angle
     if refine:
         angle = grid_angle + refine_peak(sym, int(cand[j])) * (180.0 / n_axes)
@@ -231,6 +240,7 @@ def estimate_orientation(
         edge_score=scores,
         chosen=j,
         grid_angle_deg=grid_angle,
+        peak_symmetry=peak,
         roi=roi,
         smoothed=smoothed,
         mirror=mirrors[j],

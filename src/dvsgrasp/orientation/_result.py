@@ -40,7 +40,8 @@ class OrientationResult:
         The estimate (PRST+NDIST: the candidate axis with the smallest W_D, refined between grid axes when
         asked; PCA: the first principal axis).
     reliable : bool
-        False for degenerate windows (fewer than ``min_events`` events, one pixel, a single straight line).
+        False for degenerate windows (fewer than ``min_events`` events, one pixel, a single straight line) and,
+        for PRST, when the chosen axis' S is below ``min_peak_symmetry`` (clutter, no single object).
     method : str
         ``"prst"`` or ``"pca"``.
     reason : str
@@ -66,6 +67,8 @@ class OrientationResult:
         PRST: index of the chosen candidate (−1 when none).
     grid_angle_deg : float
         PRST: the chosen candidate's grid angle, before refinement.
+    peak_symmetry : float
+        PRST: S(θ) of the chosen axis (1 = a perfect mirror image); low values mean clutter or no object.
     roi : RoiFrame or None
         The spatial ROI.
     smoothed : ndarray or None, shape (size, size)
@@ -93,6 +96,7 @@ class OrientationResult:
     edge_score: np.ndarray = field(default_factory=lambda: np.zeros(0))
     chosen: int = -1
     grid_angle_deg: float = float("nan")
+    peak_symmetry: float = float("nan")
     roi: RoiFrame | None = None
     smoothed: np.ndarray | None = None
     mirror: np.ndarray | None = None
@@ -119,4 +123,5 @@ class OrientationResult:
             d["wd"] = [round(float(v), 4) for v in self.wd]
             d["edge_ok"] = [bool(v) for v in self.edge_ok]
             d["edge_score"] = [round(float(v), 4) for v in self.edge_score]
+            d["peak_symmetry"] = round(float(self.peak_symmetry), 5)
         return d

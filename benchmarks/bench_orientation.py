@@ -1,0 +1,167 @@
+"""Latency of one 2000-event window -> angle, on one core: ours against a straightforward implementation.
+
+Usage::
+
+    python benchmarks/bench_orientation.py [--windows-from FILE_OR_BENCHMARK_DIR] [--repeat 5] [--out result.json]
+
+Windows: every full 2000-event window of the real DVS128 pen recording (after the background-activity filter)
+when it is found, else of a benchmark folder, else analytic shapes. Timed, per window, in the same run:
+
+- ``prst``: :func:`dvsgrasp.estimate_orientation` (ROI → I_s → S(θ) of 36 axes → candidates → edge check →
+  W_D → refined angle), the shipped implementation;
+- ``prst_straightforward``: the same ROI and candidates/W_D logic, but I_s from ``distance_transform_edt``'s
+  distances and ``np.exp``, S(θ) by reflecting the image with ``scipy.ndimage.affine_transform`` once per axis,
+  the mirror matrices' gradients with ``scipy.ndimage.sobel``;
+- ``pca``: the PCA baseline;
+- ``ba_filter``: the streaming background-activity filter on the raw window.
+
+The process is pinned to one core and BLAS to one thread. On a shared machine the numbers are noisy: the
+script reports the machine's load average beside them.
+"""
+
+from __future__ import annotations
+
+import os
+
+for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_v, "1")
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+from scipy import ndimage as ndi  # noqa: E402
+
+from dvsgrasp.orientation import angle_error, estimate_orientation, wrap_angle  # noqa: E402
+from dvsgrasp.orientation._pca import pca_axis  # noqa: E402
+from dvsgrasp.orientation._prst import (  # noqa: E402
+    DEFAULT_EDGE_THRESHOLD,
+    DEFAULT_SIGMA,
+    local_maxima,
+    refine_peak,
+    symmetry_curve_reference,
+    weighted_distances,
+)
+from dvsgrasp.roi import roi_frame  # noqa: E402
+from dvsgrasp.windows import BackgroundActivityFilter, count_windows  # noqa: E402
+
+PEN = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "real" / "colleenpamchen_jAER" / "DVS128-2017-03-21-short.aedat"
+
+
+def straightforward_prst(events: np.ndarray, min_symmetry: float = 0.9) -> float:
+    """The same method written the plain way: scipy per-axis reflection, scipy EDT distances, scipy Sobel."""
+    roi = roi_frame(events)
+    img = roi.image
+    d = ndi.distance_transform_edt(img == 0)
+    smoothed = np.exp(-(d**2) / DEFAULT_SIGMA**2)
+    v, u = np.nonzero(img)
+    centroid = (u.mean() + 0.5, v.mean() + 0.5)
+    axes = -90.0 + 5.0 * np.arange(36)
+    sym = symmetry_curve_reference(smoothed, centroid, axes)
+    cand = local_maxima(sym)
+    if len(cand) == 0:
+        cand = np.array([int(np.argmax(sym))])
+    lo, hi = sym.min(), sym.max()
+    cand = cand[(sym[cand] - lo) >= min_symmetry * (hi - lo)]
+    centre = (round(2 * centroid[0]) / 2, round(2 * centroid[1]) / 2)
+    mirrors, scores = [], []
+    for k in cand:
+        a = np.radians(axes[k])
+        c, s = np.cos(a), np.sin(a)
+        r = np.array([[2 * c * c - 1, -2 * s * c], [-2 * s * c, 2 * s * s - 1]])
+        ci = np.array([centre[1] - 0.5, centre[0] - 0.5])
+        refl = ndi.affine_transform(smoothed, r, offset=ci - r @ ci, order=0, mode="nearest")
+        w = smoothed * refl
+        gu = ndi.sobel(w, axis=1)[1:-1, 1:-1]
+        gv = ndi.sobel(w, axis=0)[1:-1, 1:-1]
+        gn = gu * c + gv * s
+        scores.append(float((gn**2).sum() / max((gu**2 + gv**2).sum(), 1e-30)))
+        mirrors.append(w)
+    ok = np.array(scores) >= DEFAULT_EDGE_THRESHOLD
+    wd = weighted_distances(np.array(mirrors, dtype=np.float32), axes[cand], centre)
+    pool = ok if ok.any() else np.ones_like(ok)
+    j = int(np.argmin(np.where(pool, wd, np.inf)))
+    return wrap_angle(axes[cand[j]] + 5.0 * refine_peak(sym, int(cand[j])))
+
+
+def load_windows(source: str | None) -> tuple[str, list[np.ndarray], list[np.ndarray]]:
+    """(description, raw windows, filtered windows)."""
+    from dvsgrasp.io import read_events
+
+    path = Path(source) if source else PEN
+    files: list[Path] = []
+    if path.is_dir():
+        from dvsgrasp.simulate import read_manifest
+
+        files = [path / r["file"] for r in read_manifest(path)[::37][:40]]
+    elif path.is_file():
+        files = [path]
+    raw, used = [], []
+    for f in files:
+        rec = read_events(f)
+        ba = BackgroundActivityFilter(rec.sensor_size)
+        for _, w in count_windows(rec.events, 2000):
+            raw.append(w)
+            used.append(ba(w))
+    if raw:
+        return f"{len(raw)} windows of {path}", raw, used
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+    from test_orientation_shapes import SHAPES, shape_events
+
+    raw = [shape_events(s, a, seed=i) for i, (s, a) in enumerate((s, a) for s in SHAPES for a in range(-90, 90, 15))]
+    return f"{len(raw)} analytic-shape windows", raw, raw
+
+
+def timeit(fn, items, repeat: int) -> np.ndarray:
+    for it in items[:3]:
+        fn(it)
+    out = []
+    for _ in range(repeat):
+        for it in items:
+            t = time.perf_counter()
+            fn(it)
+            out.append(time.perf_counter() - t)
+    return np.array(out) * 1e3
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--windows-from", help="event file or benchmark folder (default: the real pen recording)")
+    ap.add_argument("--repeat", type=int, default=5, help="passes over the windows (default 5)")
+    ap.add_argument("--out", help="write the numbers as JSON here")
+    args = ap.parse_args(argv)
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[-1]})
+    desc, raw, used = load_windows(args.windows_from)
+    ba = BackgroundActivityFilter((128, 128))
+    runs = {
+        "prst": timeit(lambda w: estimate_orientation(w, noise_filter=None), used, args.repeat),
+        "prst_straightforward": timeit(straightforward_prst, used, max(1, args.repeat // 5)),
+        "pca": timeit(lambda w: estimate_orientation(w, method="pca", noise_filter=None), used, args.repeat),
+        "ba_filter": timeit(ba.mask, raw, args.repeat),
+    }
+    agree = [angle_error(estimate_orientation(w, noise_filter=None).angle_deg, straightforward_prst(w)) for w in used]
+    agree = np.array([a for a in agree if np.isfinite(a)])
+    load = os.getloadavg() if hasattr(os, "getloadavg") else (float("nan"),) * 3
+    print(f"windows: {desc}; one core; load average {load[0]:.2f}")
+    print(f"{'stage':24s} {'median ms':>10s} {'p99 ms':>8s}")
+    result = {"windows": desc, "load_average_1min": load[0], "stages": {}}
+    for name, ms in runs.items():
+        print(f"{name:24s} {np.median(ms):10.3f} {np.percentile(ms, 99):8.3f}")
+        result["stages"][name] = {"median_ms": float(np.median(ms)), "p99_ms": float(np.percentile(ms, 99)), "n": len(ms)}
+    ratio = np.median(runs["prst_straightforward"]) / np.median(runs["prst"])
+    print(f"speed-up of prst over the straightforward implementation: {ratio:.1f}x")
+    print(f"angles within 1° of the straightforward implementation: {100 * np.mean(agree <= 1.0):.1f} % "
+          f"(within 5°: {100 * np.mean(agree <= 5.0):.1f} %)")
+    result["speedup"] = float(ratio)
+    result["agree_1deg"] = float(np.mean(agree <= 1.0))
+    if args.out:
+        Path(args.out).write_text(json.dumps(result, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
