@@ -59,7 +59,7 @@ def test_evaluate_writes_the_tables_and_curves(tiny_benchmark, tmp_path):
         table = list(csv.DictReader(f))
     assert table[-2]["class"] == "overall" and float(table[-2]["prst"]) == 1.0
     assert res["tolerance"]["prst"][-1] == 1.0 and res["tolerance"]["prst"] == sorted(res["tolerance"]["prst"])
-    assert set(res["noise"]) == {"off", "dt=10000"}
+    assert set(res["noise"]) == {"off", "dt=3000", "dt=10000", "dt=30000"}
     assert json.loads((tmp_path / "orientation_results.json").read_text())["window_size"]["n_events"] == [1000, 2000]
 
 

@@ -325,6 +325,7 @@ def evaluate_orientation(
     tolerances: Sequence[float] = tuple(range(1, 21)),
     noise_dt_us: int | None = None,
     noise_ablation: bool = True,
+    noise_variants: Sequence[int] = (0, 3_000, 10_000, 30_000),
     workers: int = 1,
     max_windows: int | None = None,
     progress: bool = True,
@@ -333,8 +334,8 @@ def evaluate_orientation(
     """Table II, the tolerance and window-size curves and the noise ablation; written into ``report_dir``.
 
     The main setting is 2000 events per window with the background-activity filter at ``noise_dt_us``
-    (default :data:`dvsgrasp.windows.DEFAULT_BA_DT_US`). Returns every number (also saved as
-    ``orientation_results.json``).
+    (default :data:`dvsgrasp.windows.DEFAULT_BA_DT_US`); the noise ablation repeats it with each support time
+    of ``noise_variants`` (0 = no filter). Returns every number (also saved as ``orientation_results.json``).
     """
     from ..windows import DEFAULT_BA_DT_US
 
@@ -344,7 +345,7 @@ def evaluate_orientation(
     main = OrientationConfig(2000, dt)
     configs = [main] + [OrientationConfig(n, dt) for n in window_sizes if n != 2000]
     if noise_ablation:
-        configs.append(OrientationConfig(2000, 0 if dt else DEFAULT_BA_DT_US))
+        configs += [OrientationConfig(2000, int(v)) for v in noise_variants if int(v) != dt]
     records = orientation_records(dataset_dir, configs, workers=workers, max_windows=max_windows,
                                   progress=progress, **params)
     if len(records) == 0:
@@ -381,12 +382,11 @@ def evaluate_orientation(
 
     noise: dict[str, Any] = {}
     if noise_ablation:
-        alt = configs[-1]
-        for cfg in (main, alt):
+        for cfg in sorted({c for c in configs if c.n_events == 2000}, key=lambda c: c.noise_dt_us):
             key = f"dt={cfg.noise_dt_us}" if cfg.noise_dt_us else "off"
             noise[key] = {m: accuracy_by_class(_select(records, m, cfg))["_overall"] for m in ("prst", "pca")}
         (out / "orientation_noise.md").write_text(
-            "# Background-activity filter: with and without (2000 events per window, ±10°)\n\n"
+            "# Background-activity filter: support times and none (2000 events per window, ±10°)\n\n"
             + _md_table(["filter", "PRST+NDIST (%)", "PCA (%)"],
                         [[k, _pct(v["prst"]), _pct(v["pca"])] for k, v in noise.items()])
         )
