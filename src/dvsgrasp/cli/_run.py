@@ -97,6 +97,13 @@ def cmd_run(args: argparse.Namespace) -> int:
     return status
 
 
+def cmd_demo(args: argparse.Namespace) -> int:
+    from ..demo import run_demo
+
+    run_demo(args.out, real=args.real, seed=args.seed, model=_classifier(args.classifier, args.model))
+    return 0
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("run", help="orientation and grasp per window, and the fused hand command per file",
                        description="Run the real-time pipeline over event files: one decision per window, then one "
@@ -107,3 +114,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--udp", metavar="HOST:PORT", help="send the hand commands as JSON over UDP")
     p.add_argument("--json", action="store_true", help="one JSON line per window, then one per file")
     p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("demo", help="the whole job on a small simulated sample (and the real pen, if found)",
+                       description="Simulate a few household objects, run the pipeline on them (and on the real "
+                       "DVS128 pen recordings when ../shared/data/real or --real is present), print the decisions and "
+                       "the hand commands, and write a report.")
+    p.add_argument("--out", default="dvsgrasp-demo", help="output folder (default ./dvsgrasp-demo)")
+    p.add_argument("--real", metavar="PATH", help="a real recording, or a folder of them")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--classifier", choices=("cnn", "knn"), default="cnn", help="grasp classifier")
+    p.add_argument("--model", metavar="MODEL_DIR", help="model directory (default: the shipped model)")
+    p.set_defaults(func=cmd_demo)
