@@ -104,6 +104,15 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_bench(args: argparse.Namespace) -> int:
+    from ..bench import run_bench
+    from ..demo import find_real_recordings
+
+    run_bench(args.out, real=find_real_recordings(args.real), model=_classifier(args.classifier, args.model),
+              repeat=args.repeat, reference=not args.no_reference)
+    return 0
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("run", help="orientation and grasp per window, and the fused hand command per file",
                        description="Run the real-time pipeline over event files: one decision per window, then one "
@@ -125,3 +134,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--classifier", choices=("cnn", "knn"), default="cnn", help="grasp classifier")
     p.add_argument("--model", metavar="MODEL_DIR", help="model directory (default: the shipped model)")
     p.set_defaults(func=cmd_demo)
+
+    p = sub.add_parser("bench", help="latency per window per stage (median, p99) and throughput, vs a reference",
+                       description="Time the pipeline on one core, stage by stage and end to end, on simulated "
+                       "windows and on the real DVS128 pen recordings when found, side by side with a straightforward "
+                       "reference implementation; writes bench.md, bench.json and bench.png.")
+    p.add_argument("--out", default="dvsgrasp-bench", help="output folder (default ./dvsgrasp-bench)")
+    p.add_argument("--real", metavar="PATH", help="a real recording, or a folder of them")
+    p.add_argument("--repeat", type=int, default=3, help="passes over the windows (default 3)")
+    p.add_argument("--no-reference", action="store_true", help="skip the (slow) reference implementation")
+    p.add_argument("--classifier", choices=("cnn", "knn"), default="cnn", help="grasp classifier")
+    p.add_argument("--model", metavar="MODEL_DIR", help="model directory (default: the shipped model)")
+    p.set_defaults(func=cmd_bench)

@@ -1,0 +1,222 @@
+"""``dvsgrasp bench``: latency per window, per stage and end to end, against a straightforward reference.
+
+Each 2000-event window goes through the pipeline's stages, timed one by one on one core:
+
+============== ============================================================================================
+``ba_filter``   the streaming background-activity filter (vectorised)
+``orientation`` :func:`dvsgrasp.estimate_orientation`, PRST+NDIST (ROI → I_s → S(θ) → candidates → W_D)
+``grasp_input`` the back-rotated 64 × 64 input
+``grasp_model`` the three heads through onnxruntime (one thread)
+``total``       :meth:`dvsgrasp.Pipeline.feed` of the window: all of the above plus fusion
+============== ============================================================================================
+
+and, in the same run, the straightforward reference: a per-event loop for the filter (as jAER's Java
+does, here in Python) and the orientation written the plain way (scipy reflecting the image once per axis,
+:func:`dvsgrasp.orientation._reference.straightforward_prst`), followed by the same grasp stages.
+
+Windows come from simulated recordings (a few classes of the benchmark's simulator) and from the real DVS128
+pen recordings when they are found.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from .events import Recording
+
+__all__ = ["bench_windows", "run_bench", "ba_filter_loop", "STAGES"]
+
+STAGES = ("ba_filter", "orientation", "grasp_input", "grasp_model", "total")
+REFERENCE_STAGES = ("ba_filter_loop", "orientation_straightforward", "total_reference")
+
+_BENCH_CLASSES = ("pen", "can", "scissors", "wallet", "fork", "computer_mouse")
+
+
+def ba_filter_loop(events: np.ndarray, last: np.ndarray, dt_us: int) -> np.ndarray:
+    """The background-activity filter as one writes it first: a Python loop over events.
+
+    ``last`` is the (height + 2, width + 2) map of each pixel's latest neighbour time (updated in place).
+    """
+    keep = np.zeros(len(events), dtype=bool)
+    for i, (t, x, y, _) in enumerate(events.tolist()):
+        keep[i] = t - last[y + 1, x + 1] <= dt_us
+        cell = last[y : y + 3, x : x + 3]
+        centre = last[y + 1, x + 1]
+        cell[...] = t
+        last[y + 1, x + 1] = centre  # a pixel does not support itself
+    return keep
+
+
+@dataclass(frozen=True)
+class BenchWindows:
+    label: str
+    sensor_size: tuple[int, int]
+    raw: list[np.ndarray]
+
+
+def bench_windows(real: Sequence[Path] = (), n_events: int = 2000, seed: int = 0, per_file: int = 40) -> list[BenchWindows]:
+    """Windows to time: simulated ones, then those of each real recording (at most ``per_file`` each)."""
+    from .io import read_events
+    from .simulate import simulate_recording
+    from .windows import count_windows
+
+    sets = []
+    raw = []
+    for k, name in enumerate(_BENCH_CLASSES):
+        rec = simulate_recording(name, 0, "front", -60.0 + 25.0 * k, seed=seed, min_events=4 * n_events)
+        raw += [w for _, w in count_windows(rec.events, n_events)]
+    sets.append(BenchWindows(f"synthetic ({len(_BENCH_CLASSES)} classes)", (128, 128), raw))
+    for path in real:
+        rec: Recording = read_events(path)
+        ws = [w for _, w in count_windows(rec.events, n_events)]
+        step = max(1, len(ws) // per_file)
+        sets.append(BenchWindows(f"real {Path(path).name}", rec.sensor_size, ws[::step][:per_file]))
+    return sets
+
+
+def _time(fn: Callable[[Any], Any], items: Sequence[Any], repeat: int) -> np.ndarray:
+    for it in items[:2]:
+        fn(it)  # warm caches and lazy imports
+    out = []
+    for _ in range(repeat):
+        for it in items:
+            t0 = time.perf_counter()
+            fn(it)
+            out.append(time.perf_counter() - t0)
+    return np.asarray(out) * 1e3
+
+
+def _stage_times(ws: BenchWindows, model: Any, repeat: int, reference: bool) -> dict[str, np.ndarray]:
+    from .grasp import grasp_input
+    from .orientation import estimate_orientation
+    from .orientation._reference import straightforward_prst
+    from .pipeline import Pipeline, PipelineConfig
+    from .windows import BackgroundActivityFilter
+
+    size = ws.sensor_size
+    ba = BackgroundActivityFilter(size)
+    used = [ba(w) for w in ws.raw]
+    angles = [estimate_orientation(w, size, noise_filter=None).angle_deg for w in used]
+    angles = [a if np.isfinite(a) else 0.0 for a in angles]
+    inputs = [grasp_input(w, a, sensor_size=size)[None] for w, a in zip(used, angles)]
+    ba_t = BackgroundActivityFilter(size)
+    pipe = Pipeline(size, PipelineConfig(), model=model)
+    # the pipeline drops events older than those it has seen: shift each window after the last
+    shift = {"t": 0}
+
+    def feed(w: np.ndarray) -> None:
+        w = w.copy()
+        w["t"] += shift["t"] - int(w["t"][0])
+        shift["t"] = int(w["t"][-1]) + 1
+        pipe.feed(w)
+
+    times = {
+        "ba_filter": _time(ba_t.mask, ws.raw, repeat),
+        "orientation": _time(lambda w: estimate_orientation(w, size, noise_filter=None), used, repeat),
+        "grasp_input": _time(lambda i: grasp_input(used[i], angles[i], sensor_size=size), range(len(used)), repeat),
+        "grasp_model": _time(model.predict, inputs, repeat),
+        "total": _time(feed, ws.raw, repeat),
+    }
+    if reference:
+        last = np.full((size[1] + 2, size[0] + 2), np.iinfo(np.int64).min // 2, dtype=np.int64)
+        sub = ws.raw[: max(3, len(ws.raw) // 4)]
+        times["ba_filter_loop"] = _time(lambda w: ba_filter_loop(w, last, ba.dt_us), sub, 1)
+        sub_used = used[: len(sub)]
+        times["orientation_straightforward"] = _time(straightforward_prst, sub_used, 1)
+        # the reference chain: loop filter, plain orientation, then the same grasp stages
+        times["total_reference"] = (times["ba_filter_loop"] + times["orientation_straightforward"]
+                                    + np.median(times["grasp_input"]) + np.median(times["grasp_model"]))
+    return times
+
+
+def run_bench(
+    out_dir: str | os.PathLike[str],
+    real: Sequence[Path] = (),
+    model: Any = None,
+    repeat: int = 3,
+    reference: bool = True,
+    echo: Callable[[str], None] = print,
+) -> dict[str, Any]:
+    """Time every stage on one core; write ``bench.md``, ``bench.json`` and ``bench.png`` into ``out_dir``."""
+    from threadpoolctl import threadpool_limits
+
+    from .grasp import load_model
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[-1]})  # one core
+    model = model or load_model()
+    result: dict[str, Any] = {
+        "machine": f"{platform.machine()} {platform.processor() or ''} ({os.cpu_count()} cores), "
+                   f"{platform.python_implementation()} {platform.python_version()}, one core used".replace("  ", " "),
+        "load_average_1min": os.getloadavg()[0] if hasattr(os, "getloadavg") else None,
+        "sets": {},
+    }
+    with threadpool_limits(1):
+        for ws in bench_windows(real):
+            echo(f"timing {len(ws.raw)} windows: {ws.label} ...")
+            times = _stage_times(ws, model, repeat, reference)
+            med_total = float(np.median(times["total"]))
+            result["sets"][ws.label] = {
+                "windows": len(ws.raw),
+                "stages": {k: {"median_ms": float(np.median(v)), "p99_ms": float(np.percentile(v, 99)), "n": int(len(v))}
+                           for k, v in times.items()},
+                "windows_per_s": 1e3 / med_total,
+                "events_per_s": 1e3 / med_total * float(np.mean([len(w) for w in ws.raw])),
+            }
+    lines = [f"Machine: {result['machine']}; 1-min load average {result['load_average_1min']:.2f} "
+             "(a busy machine inflates the numbers).", "",
+             "| windows | stage | median ms | p99 ms |", "|---|---|---:|---:|"]
+    for label, r in result["sets"].items():
+        for k, v in r["stages"].items():
+            lines.append(f"| {label} | {k} | {v['median_ms']:.3f} | {v['p99_ms']:.3f} |")
+        lines.append(f"| {label} | **throughput** | {r['windows_per_s']:.0f} windows/s | "
+                     f"{r['events_per_s'] / 1e6:.2f} M events/s |")
+        if "total_reference" in r["stages"]:
+            ratio = r["stages"]["total_reference"]["median_ms"] / r["stages"]["total"]["median_ms"]
+            r["speedup_vs_reference"] = ratio
+            lines.append(f"| {label} | **speed-up over the reference** | {ratio:.1f}x | |")
+    table = "\n".join(lines) + "\n"
+    (out / "bench.md").write_text(table)
+    (out / "bench.json").write_text(json.dumps(result, indent=1))
+    _plot(result, out / "bench.png")
+    echo(table)
+    echo(f"wrote {out / 'bench.md'}, {out / 'bench.json'}, {out / 'bench.png'}")
+    return result
+
+
+def _plot(result: dict[str, Any], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    sets = result["sets"]
+    names = [s for s in (*STAGES, *REFERENCE_STAGES) if any(s in r["stages"] for r in sets.values())]
+    fig, ax = plt.subplots(figsize=(10, 4.5))
+    width = 0.8 / max(len(sets), 1)
+    for j, (label, r) in enumerate(sets.items()):
+        med = [r["stages"].get(n, {}).get("median_ms", np.nan) for n in names]
+        p99 = [r["stages"].get(n, {}).get("p99_ms", np.nan) for n in names]
+        xs = np.arange(len(names)) + j * width
+        ax.bar(xs, med, width, label=f"{label} (median)")
+        ax.errorbar(xs, med, yerr=[np.zeros(len(med)), np.subtract(p99, med)], fmt="none", ecolor="black",
+                    capsize=3, lw=0.8)
+    ax.axhline(1.0, color="red", ls="--", lw=1, label="goal: 1 ms per window end to end")
+    ax.set_yscale("log")
+    ax.set_xticks(np.arange(len(names)) + 0.4 - width / 2, names, rotation=20)
+    ax.set_ylabel("ms per 2000-event window (log; whisker = p99)")
+    ax.set_title("dvsgrasp latency per window, one core — ours (left five) vs straightforward reference")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)

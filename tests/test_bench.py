@@ -1,0 +1,21 @@
+import numpy as np
+
+from dvsgrasp.bench import ba_filter_loop
+from dvsgrasp.events import make_events
+from dvsgrasp.windows import BackgroundActivityFilter
+
+
+def test_reference_loop_filter_agrees_with_the_vectorised_one_across_batches():
+    rng = np.random.default_rng(3)
+    n = 3000
+    t = np.cumsum(rng.integers(0, 40, n))
+    x = np.clip(np.rint(64 + 20 * np.sin(t / 3e3) + rng.normal(0, 2, n)), 0, 127)
+    y = np.clip(np.rint(64 + rng.normal(0, 3, n)), 0, 127)
+    noise = rng.random(n) < 0.2
+    x[noise] = rng.integers(0, 128, noise.sum())
+    y[noise] = rng.integers(0, 128, noise.sum())
+    ev = make_events(t, x, y, rng.integers(0, 2, n))
+    fast = BackgroundActivityFilter((128, 128), dt_us=2000)
+    last = np.full((130, 130), np.iinfo(np.int64).min // 2, dtype=np.int64)
+    for lo, hi in ((0, 1000), (1000, 1001), (1001, 3000)):
+        np.testing.assert_array_equal(fast.mask(ev[lo:hi]), ba_filter_loop(ev[lo:hi], last, 2000))
