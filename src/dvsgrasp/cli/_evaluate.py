@@ -21,7 +21,9 @@ def register(sub: Any) -> None:
     )
     p.add_argument("dataset", nargs="?", metavar="DATASET_DIR", help="benchmark folder (with manifest.jsonl)")
     p.add_argument("--report", required=True, metavar="DIR", help="folder for the report (created if needed)")
-    p.add_argument("--tables", nargs="+", choices=sorted(TABLES), default=["ii"], help="tables to compute (default: ii)")
+    p.add_argument("--tables", nargs="+", choices=sorted(TABLES), default=["ii", "iii", "decisions"],
+                   help="tables to compute (default: ii iii decisions)")
+    p.add_argument("--model", metavar="MODEL_DIR", help="grasp model directory for Table III (default: the shipped model)")
     p.add_argument("--workers", type=int, default=1, help="processes (default 1: the machine is shared)")
     p.add_argument("--window-sizes", nargs="+", type=int, default=[500, 1000, 2000, 4000], metavar="N",
                    help="events per window for the window-size curve (default 500 1000 2000 4000)")
@@ -75,8 +77,38 @@ def _real(args: argparse.Namespace, report: Path) -> Any:
     )
 
 
+def _table_iii(args: argparse.Namespace, report: Path) -> Any:
+    """Table III (CNN3 vs k-NN vs always-tripod, seen / unseen), set metrics, calibration; returns the section."""
+    from ..evaluate import evaluate_grasp, grasp_report_section
+
+    res = evaluate_grasp(args.dataset, report, model_dir=args.model, progress=not args.no_progress)
+    m = res["metrics"]
+    print(f"Table III (paper's rule): CNN3 seen {100 * m['seen']['CNN3']['paper_rule']:.2f} %, unseen "
+          f"{100 * m['unseen']['CNN3']['paper_rule']:.2f} %; k-NN (k=2) {100 * m['seen']['k-NN (k=2)']['paper_rule']:.2f} / "
+          f"{100 * m['unseen']['k-NN (k=2)']['paper_rule']:.2f} %; exact set CNN3 {100 * m['seen']['CNN3']['exact_set']:.2f} / "
+          f"{100 * m['unseen']['CNN3']['exact_set']:.2f} % -> {report / 'table_iii.md'}")
+    for w in res["warnings"]:
+        print(f"dvsgrasp: warning: {w}")
+    return grasp_report_section(res)
+
+
+def _decisions(args: argparse.Namespace, report: Path) -> Any:
+    """The pipeline's abstention trade-off (commands issued vs wrong commands); returns the section."""
+    from ..evaluate import decisions_report_section, evaluate_decisions
+
+    res = evaluate_decisions(args.dataset, report, model_dir=args.model, progress=not args.no_progress)
+    for split, r in res["at_defaults"].items():
+        print(f"decisions ({split}, defaults): {100 * r['issued_rate']:.1f} % of {r['approaches']} approaches got a "
+              f"command, {100 * r['wrong_rate']:.2f} % of those wrong -> {report / 'decisions.md'}")
+    return decisions_report_section(res)
+
+
 #: One function per table: name -> function(args, report_dir) returning a ReportSection.
-TABLES: dict[str, Callable[[argparse.Namespace, Path], Any]] = {"ii": _table_ii}
+TABLES: dict[str, Callable[[argparse.Namespace, Path], Any]] = {
+    "ii": _table_ii,
+    "iii": _table_iii,
+    "decisions": _decisions,
+}
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:

@@ -4,6 +4,7 @@
   window of every benchmark recording under chosen window sizes and noise filters — reusable for other
   per-window evaluations), :func:`orientation_table`, and :func:`real_orientation` for the real recordings.
 - Table III (grasp type): :func:`evaluate_grasp`.
+- The pipeline's abstention trade-off: :func:`evaluate_decisions`.
 - The report page: :func:`write_index` with one :class:`ReportSection` per table.
 
 Names are imported on first use, so that importing this package stays light.
@@ -26,6 +27,8 @@ _LAZY = {
     "evaluate_grasp": "_grasp",
     "grasp_report_section": "_grasp",
     "PAPER_TABLE_III": "_grasp",
+    "evaluate_decisions": "_decisions",
+    "decisions_report_section": "_decisions",
     "ReportSection": "_report",
     "write_index": "_report",
 }

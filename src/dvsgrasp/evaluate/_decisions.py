@@ -1,0 +1,208 @@
+"""The pipeline's abstention trade-off: commands issued versus wrong commands, per threshold setting.
+
+Every held-out recording of the benchmark is one approach: its windows go through the pipeline once
+(orientation, grasp heads), then the :class:`~dvsgrasp.pipeline.Fuser` is replayed under each threshold
+setting. A command is **wrong** when its grasp is not one of the object's assigned grasps (Table I) or its
+angle is more than 10° (mod 180°) from the ground-truth axis. The defaults of
+:class:`~dvsgrasp.pipeline.PipelineConfig` are chosen on the held-out *seen* instances (the rule: the most
+commands issued among the settings whose wrong-command rate is at most ``max_wrong``, the most
+cautious of those within 2 points of it); the *unseen* classes
+then show how that choice carries over to objects the model never saw.
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import json
+from dataclasses import asdict, replace
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+__all__ = ["held_out_rows", "approach_windows", "sweep_fusion", "evaluate_decisions", "decisions_report_section"]
+
+TOLERANCE_DEG = 10.0
+
+#: The threshold grid swept (every combination).
+GRID = {
+    "min_confidence": (0.5, 0.6, 0.7, 0.8, 0.9, 0.95),
+    "max_spread_deg": (5.0, 10.0, 20.0, 45.0),
+    "min_windows": (1, 2, 3),
+    "min_agreement": (0.6, 0.8, 1.0),
+}
+
+
+def held_out_rows(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The recordings no model trained on: the highest instance of each seen class (the grasp training's
+    ``instance`` protocol holds that one out) and every recording of the unseen classes."""
+    top: dict[str, int] = {}
+    for r in rows:
+        if r["split"] == "seen":
+            top[r["class"]] = max(top.get(r["class"], -1), int(r["instance"]))
+    return [r for r in rows if r["split"] == "unseen" or int(r["instance"]) == top.get(r["class"])]
+
+
+def approach_windows(dataset_dir: str | Path, rows: Sequence[dict[str, Any]], model: Any, config: Any,
+                     progress: bool = True) -> list[list[Any]]:
+    """Each recording's window decisions (the pipeline run once per recording, no hand)."""
+    from tqdm import tqdm
+
+    from ..io import iter_chunks
+    from ..pipeline import Pipeline
+
+    out = []
+    for r in tqdm(rows, desc="pipeline over held-out recordings", disable=not progress, unit="rec"):
+        chunks = iter_chunks(Path(dataset_dir) / r["file"])
+        first = next(chunks)
+        pipe = Pipeline(first.sensor_size, config, model=model)
+        out.append(list(pipe.feed(first)) + [w for c in chunks for w in pipe.feed(c)])
+    return out
+
+
+def _wrong(decision: Any, row: dict[str, Any]) -> tuple[bool, bool]:
+    """(grasp wrong, angle wrong) of an issued command."""
+    grasp_wrong = decision.grasp not in row["grasps"]
+    err = abs((decision.angle_deg - float(row["axis_deg"]) + 90.0) % 180.0 - 90.0)
+    return grasp_wrong, err > TOLERANCE_DEG
+
+
+def sweep_fusion(windows: Sequence[Sequence[Any]], rows: Sequence[dict[str, Any]], base: Any,
+                 grid: dict[str, Sequence[Any]] = GRID) -> list[dict[str, Any]]:
+    """Replay the fuser under every threshold combination; one result row per (setting, split)."""
+    from ..pipeline import Fuser
+
+    splits = sorted({r["split"] for r in rows})
+    results = []
+    keys = list(grid)
+    for values in itertools.product(*(grid[k] for k in keys)):
+        setting = dict(zip(keys, values))
+        cfg = replace(base, **setting, fuse_windows=max(base.fuse_windows, setting["min_windows"]))
+        fuser = Fuser(cfg)
+        counts = {s: {"approaches": 0, "issued": 0, "wrong": 0, "wrong_grasp": 0, "wrong_angle": 0} for s in splits}
+        for ws, row in zip(windows, rows):
+            fuser.reset()
+            for w in ws:
+                fuser.add(w)
+            d = fuser.final()
+            c = counts[row["split"]]
+            c["approaches"] += 1
+            if d.issued:
+                c["issued"] += 1
+                g, a = _wrong(d, row)
+                c["wrong"] += g or a
+                c["wrong_grasp"] += g
+                c["wrong_angle"] += a
+        for s, c in counts.items():
+            n, k = max(c["approaches"], 1), max(c["issued"], 1)
+            results.append({**setting, "split": s, **c, "issued_rate": c["issued"] / n,
+                            "wrong_rate": c["wrong"] / k if c["issued"] else 0.0})
+    return results
+
+
+def choose_default(results: Sequence[dict[str, Any]], split: str = "seen", max_wrong: float = 0.01,
+                   slack: float = 0.02) -> dict[str, Any]:
+    """The setting to ship, chosen on ``split``.
+
+    Among the settings whose wrong-command rate is at most ``max_wrong``, those that issue within ``slack`` of the
+    most commands are equally useful; of those, the most cautious wins (more windows, more agreement, more
+    confidence, less angle spread), since a cautious setting carries over better to objects never seen. When no
+    setting qualifies, the one with the lowest wrong rate.
+    """
+    rows = [r for r in results if r["split"] == split and r["issued"]]
+    ok = [r for r in rows if r["wrong_rate"] <= max_wrong]
+    if not ok:
+        return min(rows, key=lambda r: (r["wrong_rate"], -r["issued_rate"]))
+    best = max(r["issued_rate"] for r in ok)
+    near = [r for r in ok if r["issued_rate"] >= best - slack]
+    return max(near, key=lambda r: (r["min_windows"], r["min_agreement"], r["min_confidence"], -r["max_spread_deg"]))
+
+
+def evaluate_decisions(dataset_dir: str | Path, report_dir: str | Path, model_dir: str | Path | None = None,
+                       max_wrong: float = 0.01, progress: bool = True) -> dict[str, Any]:
+    """Run the trade-off on a benchmark; write ``decisions.csv``, ``decisions.md``, ``decisions.json`` and
+    ``decisions.png`` into ``report_dir``; return the numbers."""
+    from ..grasp import load_model
+    from ..pipeline import PipelineConfig
+    from ..simulate import read_manifest
+
+    report = Path(report_dir)
+    rows = held_out_rows(read_manifest(Path(dataset_dir) / "manifest.jsonl"))
+    model = load_model(model_dir)
+    base = PipelineConfig()
+    windows = approach_windows(dataset_dir, rows, model, base, progress)
+    results = sweep_fusion(windows, rows, base)
+    chosen = choose_default(results, "seen", max_wrong)
+    setting = {k: chosen[k] for k in GRID}
+    current = {k: getattr(base, k) for k in GRID}
+    at = {s: next(r for r in results if r["split"] == s and all(r[k] == v for k, v in current.items()))
+          for s in sorted({r["split"] for r in rows})}
+    chosen_all = {s: next(r for r in results if r["split"] == s and all(r[k] == v for k, v in setting.items()))
+                  for s in at}
+    with open(report / "decisions.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(results[0]))
+        w.writeheader()
+        w.writerows(results)
+    lines = ["# The abstention trade-off (held-out recordings, one approach each)", "",
+             f"A command is wrong when its grasp is not assigned to the object or its angle is off by more than "
+             f"{TOLERANCE_DEG:g}°. Chosen on the seen split: the most commands with at most {100 * max_wrong:g} % wrong.",
+             "", "| setting | split | approaches | commands issued | wrong commands | wrong grasp | wrong angle |",
+             "|---|---|---:|---:|---:|---:|---:|"]
+    for label, table in (("defaults (PipelineConfig)", at), ("chosen on seen", chosen_all)):
+        for s, r in table.items():
+            lines.append(f"| {label}: " + ", ".join(f"{k}={r[k]:g}" for k in GRID) + f" | {s} | {r['approaches']} | "
+                         f"{100 * r['issued_rate']:.1f} % | {100 * r['wrong_rate']:.2f} % | {r['wrong_grasp']} | "
+                         f"{r['wrong_angle']} |")
+    (report / "decisions.md").write_text("\n".join(lines) + "\n")
+    out = {"defaults": {k: v for k, v in asdict(base).items()}, "at_defaults": at, "chosen": setting,
+           "at_chosen": chosen_all, "max_wrong": max_wrong, "n_recordings": len(rows)}
+    (report / "decisions.json").write_text(json.dumps(out, indent=1))
+    _plot(results, current, setting, report / "decisions.png")
+    return out
+
+
+def _plot(results: Sequence[dict[str, Any]], current: dict[str, Any], chosen: dict[str, Any], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.3), sharey=True)
+    for ax, split in zip(axes, ("seen", "unseen")):
+        rs = [r for r in results if r["split"] == split]
+        if not rs:
+            continue
+        ax.scatter([100 * r["issued_rate"] for r in rs], [100 * r["wrong_rate"] for r in rs], s=10,
+                   c=[r["min_confidence"] for r in rs], cmap="viridis")
+        for setting, marker, label in ((current, "s", "PipelineConfig defaults"), (chosen, "*", "chosen on seen")):
+            r = next((r for r in rs if all(r[k] == v for k, v in setting.items())), None)
+            if r:
+                ax.plot(100 * r["issued_rate"], 100 * r["wrong_rate"], marker, ms=12, mfc="none", mec="red", label=label)
+        ax.set_xlabel("approaches that got a command (%)")
+        ax.set_title(f"{split} held-out recordings")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    axes[0].set_ylabel("wrong commands (% of commands issued)")
+    sm = plt.cm.ScalarMappable(cmap="viridis", norm=plt.Normalize(0.5, 0.95))
+    fig.colorbar(sm, ax=axes, label="min_confidence")
+    fig.suptitle("Commands issued vs wrong commands, one point per threshold setting")
+    fig.savefig(path, dpi=90, bbox_inches="tight")
+    plt.close(fig)
+
+
+def decisions_report_section(res: dict[str, Any]) -> Any:
+    from ._report import ReportSection
+
+    return ReportSection(
+        title="Abstaining safely: commands issued versus wrong commands",
+        paragraphs=[
+            "Each held-out recording is one approach of the hand. The pipeline fuses its windows and issues one "
+            "command (wrist angle, grasp) only when the recent windows agree and are confident; otherwise it abstains. "
+            "Each point is one threshold setting; a command is wrong when its grasp is not assigned to the object or "
+            f"its angle is more than {TOLERANCE_DEG:g}° off.",
+        ],
+        markdown=["decisions.md"],
+        figures=[("decisions.png", "commands issued vs wrong commands, per threshold setting")],
+        downloads=["decisions.csv", "decisions.json"],
+    )

@@ -1,0 +1,38 @@
+from dvsgrasp.evaluate._decisions import choose_default, held_out_rows, sweep_fusion
+from dvsgrasp.pipeline import PipelineConfig, WindowDecision
+
+
+def _w(k, angle, grasp, p):
+    scores = {"power": 0.05, "pinch": 0.05, "tripod": 0.05, grasp: p}
+    return WindowDecision(k, k, k + 1, 2000, 2000, angle, True, grasp, scores, p)
+
+
+def _row(cls, inst, split, axis, grasps):
+    return {"class": cls, "instance": inst, "split": split, "axis_deg": axis, "grasps": grasps}
+
+
+def test_held_out_rows_are_the_last_seen_instance_and_all_unseen():
+    rows = [_row("pen", i, "seen", 0, ["pinch"]) for i in range(3)] + [_row("fork", i, "unseen", 0, ["pinch", "tripod"]) for i in range(2)]
+    got = held_out_rows(rows)
+    assert [(r["class"], r["instance"]) for r in got] == [("pen", 2), ("fork", 0), ("fork", 1)]
+
+
+def test_sweep_counts_wrong_grasp_and_wrong_angle_and_the_choice_is_cautious():
+    rows = [_row("pen", 0, "seen", 30.0, ["pinch"]), _row("can", 0, "seen", 0.0, ["power", "tripod"]),
+            _row("fork", 0, "unseen", -60.0, ["pinch", "tripod"])]
+    windows = [
+        [_w(k, 30.0 + k, "pinch", 0.97) for k in range(4)],  # right
+        [_w(0, 0.0, "pinch", 0.75)] + [_w(k, 0.0, "power", 0.96) for k in range(1, 5)],  # one bad window first
+        [_w(k, -20.0, "tripod", 0.9) for k in range(4)],  # wrong angle
+    ]
+    grid = {"min_confidence": (0.7, 0.95), "max_spread_deg": (10.0,), "min_windows": (1, 3), "min_agreement": (0.8,)}
+    res = sweep_fusion(windows, rows, PipelineConfig(), grid)
+    by = {(r["min_confidence"], r["min_windows"], r["split"]): r for r in res}
+    loose = by[(0.7, 1, "seen")]
+    assert loose["issued"] == 2 and loose["wrong_grasp"] == 1  # the can got "pinch" from its first window
+    strict = by[(0.7, 3, "seen")]
+    assert strict["issued"] == 2 and strict["wrong"] == 0
+    assert by[(0.7, 3, "unseen")]["wrong_angle"] == 1
+    assert by[(0.95, 3, "seen")]["issued"] == 1  # the can's mean power score stays below 0.95
+    chosen = choose_default(res, "seen", max_wrong=0.0)
+    assert (chosen["min_confidence"], chosen["min_windows"]) == (0.7, 3)
