@@ -117,13 +117,13 @@ def estimate_orientation(
         Sample step of the S sum over the disc (2: a quarter of the pixels; 1: all).
     edge_threshold : float
         The Sobel edge check passes a candidate whose mirror matrix has at least this share of its gradient
-        energy across the axis (:func:`~dvsgrasp.orientation._prst.edge_scores`). When no candidate passes,
-        all compete on W_D.
+        energy across the axis, i.e. in edges parallel to it (:func:`~dvsgrasp.orientation._prst.edge_scores`).
+        When no candidate passes, all compete on W_D.
     min_symmetry : float
-        Keep only the local maxima of S that rise at least this share of the way from S's minimum to its
-        maximum (ours; 0 keeps every local maximum, as the paper). Weak maxima are not symmetry axes (the
-        diagonals of a box-like object): without this, W_D, which is smaller along a diagonal of a near-square
-        shape, would pick them.
+        Of the candidates that passed the edge check, only those whose S rises at least this share of the way
+        from S's minimum to the best of them compete on W_D (ours; 0 = the paper: all of them). Weak maxima
+        are not symmetry axes (the diagonals of a box-like object), and W_D, which is smaller along a diagonal
+        of a near-square shape, would pick them.
     refine : bool
         Refine the chosen grid axis by a parabola through S(θ) at it and its neighbours (ours, not the paper's).
     min_peak_symmetry : float
@@ -207,16 +207,17 @@ def estimate_orientation(
     cand = local_maxima(sym)
     if len(cand) == 0:  # a flat S (a disc): every axis is as good; take the first maximum
         cand = np.array([int(np.argmax(sym))])
-    if min_symmetry > 0 and len(cand) > 1:
-        lo, hi = float(sym.min()), float(sym.max())
-        strong = (sym[cand] - lo) >= min_symmetry * (hi - lo)
-        cand = cand[strong]
     cand_deg = axes[cand]
     mirrors = smoothed[None, :, :] * reflector.reflect_axes(cand)
     scores = edge_scores(mirrors, cand_deg)
     ok = scores >= edge_threshold
     wd = weighted_distances(mirrors, cand_deg, centre)
     pool = ok if ok.any() else np.ones_like(ok)
+    if min_symmetry > 0:
+        # of the candidates left, only the strong symmetry axes compete on W_D (see ``min_symmetry``)
+        lo = float(sym.min())
+        hi = float(sym[cand][pool].max())
+        pool = pool & ((sym[cand] - lo) >= min_symmetry * (hi - lo))
     j = int(np.argmin(np.where(pool, wd, np.inf)))
     grid_angle = float(cand_deg[j])
     peak = float(sym[cand[j]])

@@ -57,7 +57,7 @@ DEFAULT_SIGMA = 10.0
 #: Number of axes (5° apart over 180°).
 DEFAULT_N_AXES = 36
 #: Minimum share of the mirror matrix's Sobel gradient energy across the axis (edges parallel to it).
-DEFAULT_EDGE_THRESHOLD = 0.5
+DEFAULT_EDGE_THRESHOLD = 0.65
 #: Frame pixels by which I_s is extended beyond the frame on every side, so reflections do not fall off it.
 DEFAULT_MARGIN = 14
 #: Sample step of the S sum over the disc (1 = every pixel).
