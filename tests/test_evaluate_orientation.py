@@ -50,16 +50,17 @@ def test_records_and_table(tiny_benchmark):
 
 def test_evaluate_writes_the_tables_and_curves(tiny_benchmark, tmp_path):
     res = evaluate_orientation(tiny_benchmark, tmp_path, window_sizes=(1000, 2000), tolerances=(1, 5, 10),
-                               noise_dt_us=0, progress=False)
+                               noise_dt_us=0, progress=False, ablation={"grid only": {"refine": False}})
     for name in ("table_ii.md", "table_ii.csv", "table_ii.png", "orientation_tolerance.csv", "orientation_tolerance.png",
                  "orientation_window_size.csv", "orientation_window_size.png", "orientation_noise.md",
-                 "orientation_windows.csv", "orientation_results.json"):
+                 "orientation_windows.csv", "orientation_results.json", "orientation_ablation.md"):
         assert (tmp_path / name).stat().st_size > 0, name
     with open(tmp_path / "table_ii.csv") as f:
         table = list(csv.DictReader(f))
     assert table[-2]["class"] == "overall" and float(table[-2]["prst"]) == 1.0
     assert res["tolerance"]["prst"][-1] == 1.0 and res["tolerance"]["prst"] == sorted(res["tolerance"]["prst"])
     assert set(res["noise"]) == {"off", "dt=3000", "dt=10000", "dt=30000"}
+    assert res["ablation"]["grid only"]["overall"] == 1.0
     assert json.loads((tmp_path / "orientation_results.json").read_text())["window_size"]["n_events"] == [1000, 2000]
 
 

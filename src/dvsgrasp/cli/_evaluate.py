@@ -31,6 +31,8 @@ def register(sub: Any) -> None:
     p.add_argument("--noise-filter", type=int, metavar="DT_US",
                    help="background-activity filter support time in µs (default: the library's; 0 = off)")
     p.add_argument("--no-noise-ablation", action="store_true", help="skip the with/without-filter comparison")
+    p.add_argument("--ablation", action="store_true",
+                   help="Table II: also run PRST+NDIST from the paper as written to the defaults, step by step")
     p.add_argument("--real", nargs="+", metavar="FILE", help="real recordings to run both estimators on")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_evaluate)
@@ -39,6 +41,7 @@ def register(sub: Any) -> None:
 def _table_ii(args: argparse.Namespace, report: Path) -> Any:
     """Table II, the tolerance and window-size curves, the noise ablation; returns the report section."""
     from ..evaluate import evaluate_orientation, orientation_report_section
+    from ..evaluate._orientation import ABLATION
 
     results = evaluate_orientation(
         args.dataset,
@@ -46,6 +49,7 @@ def _table_ii(args: argparse.Namespace, report: Path) -> Any:
         window_sizes=args.window_sizes,
         noise_dt_us=args.noise_filter,
         noise_ablation=not args.no_noise_ablation,
+        ablation=ABLATION if getattr(args, "ablation", False) else None,
         workers=args.workers,
         max_windows=args.max_windows,
         progress=not args.no_progress,

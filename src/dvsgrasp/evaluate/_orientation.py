@@ -13,6 +13,7 @@ Written into the report folder by :func:`evaluate_orientation`:
 - ``orientation_tolerance.csv`` / ``.png``: accuracy versus tolerance, 1°..20°;
 - ``orientation_window_size.csv`` / ``.png``: accuracy versus events per window (500, 1000, 2000, 4000);
 - ``orientation_noise.md`` / ``.csv``: with and without the background-activity filter;
+- ``orientation_ablation.md`` / ``.csv`` (when asked): PRST+NDIST from the paper as written to the defaults;
 - ``orientation_windows.csv``: every window's estimate and error; ``orientation_results.json``: every number.
 """
 
@@ -37,6 +38,7 @@ __all__ = [
     "orientation_report_section",
     "real_orientation",
     "RECORD_DTYPE",
+    "ABLATION",
 ]
 
 #: The paper's Table II (percent within ±10°): class -> (PRST+NDIST, PCA).
@@ -66,6 +68,15 @@ PAPER_TABLE_II: dict[str, tuple[float, float]] = {
 PAPER_OVERALL = (96.25, 88.54)
 
 METHOD_LABELS = {"prst": "PRST+NDIST", "pca": "PCA"}
+
+#: The method variants of the ablation: from the paper as written to the shipped defaults (PRST+NDIST only).
+ABLATION: dict[str, dict[str, Any]] = {
+    "paper: S over the frame, all maxima, edge 0.5, 5° grid": dict(margin=0, min_symmetry=0.0, edge_threshold=0.5, refine=False),
+    "+ I_s extended beyond the frame (S over a disc)": dict(min_symmetry=0.0, edge_threshold=0.5, refine=False),
+    "+ edge threshold 0.65": dict(min_symmetry=0.0, refine=False),
+    "+ only strong symmetry axes compete on W_D": dict(refine=False),
+    "+ sub-grid refinement (the default)": dict(),
+}
 
 #: One row per (window, method, configuration).
 RECORD_DTYPE = np.dtype(
@@ -326,6 +337,7 @@ def evaluate_orientation(
     noise_dt_us: int | None = None,
     noise_ablation: bool = True,
     noise_variants: Sequence[int] = (0, 3_000, 10_000, 30_000),
+    ablation: dict[str, dict[str, Any]] | None = None,
     workers: int = 1,
     max_windows: int | None = None,
     progress: bool = True,
@@ -393,6 +405,23 @@ def evaluate_orientation(
         _write_csv(out / "orientation_noise.csv", ["filter", "prst", "pca"],
                    [[k, f"{v['prst']:.6f}", f"{v['pca']:.6f}"] for k, v in noise.items()])
 
+    abl: dict[str, Any] = {}
+    if ablation:
+        for name, variant in ablation.items():
+            r = orientation_records(dataset_dir, (main,), ("prst",), workers=workers, max_windows=max_windows,
+                                    progress=progress, **{**params, **variant})
+            a = accuracy_by_class(r)
+            abl[name] = {"params": variant, "overall": a["_overall"], "class_mean": a["_class_mean"],
+                         "worst": sorted((v, k) for k, v in a.items() if not k.startswith("_"))[:3]}
+        (out / "orientation_ablation.md").write_text(
+            "# PRST+NDIST from the paper as written to the defaults (2000 events per window, ±10°)\n\n"
+            + _md_table(["variant", "overall (%)", "class mean (%)", "weakest classes (%)"],
+                        [[k, _pct(v["overall"]), _pct(v["class_mean"]),
+                          ", ".join(f"{c.replace('_', ' ')} {_pct(x)}" for x, c in v["worst"])] for k, v in abl.items()])
+        )
+        _write_csv(out / "orientation_ablation.csv", ["variant", "params", "overall", "class_mean"],
+                   [[k, json.dumps(v["params"]), f"{v['overall']:.6f}", f"{v['class_mean']:.6f}"] for k, v in abl.items()])
+
     _write_csv(out / "orientation_windows.csv", list(RECORD_DTYPE.names),
                records.tolist())
     results = {
@@ -403,6 +432,7 @@ def evaluate_orientation(
         "tolerance": {"tolerance_deg": list(tolerances), **tol},
         "window_size": {"n_events": sizes, "n_windows": nwin, **ws},
         "noise": noise,
+        "ablation": abl,
         "median_error_deg": {m: float(np.median(_select(records, m, main)["error_deg"])) for m in ("prst", "pca")},
         "unreliable": {m: float(np.mean(~_select(records, m, main)["reliable"])) for m in ("prst", "pca")},
     }
@@ -425,7 +455,8 @@ def orientation_report_section(results: dict[str, Any]) -> Any:
     figures = [("table_ii.png", "Per-class accuracy within ±10°; black ticks: the paper."),
                ("orientation_tolerance.png", "Accuracy versus tolerance."),
                ("orientation_window_size.png", "Accuracy within ±10° versus events per window.")]
-    md = ["table_ii.md"] + (["orientation_noise.md"] if results.get("noise") else [])
+    md = ["table_ii.md"] + (["orientation_noise.md"] if results.get("noise") else []) + (
+        ["orientation_ablation.md"] if results.get("ablation") else [])
     return ReportSection(title="Table II: orientation estimation", paragraphs=paras, markdown=md, figures=figures,
                          downloads=["table_ii.csv", "orientation_tolerance.csv", "orientation_window_size.csv",
                                     "orientation_windows.csv", "orientation_results.json"])
