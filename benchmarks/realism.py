@@ -28,6 +28,8 @@ MEASURES = [
     ("events_per_pixel", "events per active pixel", 1.0),
 ]
 REAL_FILES = ["DVS128-2017-03-21-short.aedat", "DVS128-2017-03-21T16-00-20-0700-0.aedat"]
+# windows of DVS128-2017-03-21-short.aedat shown in the figure: the pen in view, at different angles
+REAL_WINDOWS = (11, 19, 25, 36, 50, 58)
 MOTION_MS = 100.0  # real windows longer than this hold (almost) no motion: the pen was still
 
 
@@ -98,11 +100,10 @@ def _figure(path: str, real_recs, sims) -> None:
 
     N = 2000
     real_tiles = []
-    for rec in real_recs:
-        st = window_stats(rec)
-        moving = np.nonzero(st["duration_ms"] <= MOTION_MS)[0]
-        for k in moving[np.linspace(0, len(moving) - 1, 3).astype(int)]:
-            real_tiles.append((f"real pen, window {k}\n{st['duration_ms'][k]:.0f} ms", rec.events[k * N:(k + 1) * N]))
+    rec = real_recs[0]  # the short recording: the pen in view at changing angles
+    st = window_stats(rec)
+    for k in REAL_WINDOWS:
+        real_tiles.append((f"real pen, window {k}\n{st['duration_ms'][k]:.0f} ms", rec.events[k * N:(k + 1) * N]))
     pick = {c: r for c, r in sims}
     sim_tiles = []
     for c in ("pen", "marker", "fork", "bottle", "scissors", "mobile_phone"):
@@ -119,7 +120,8 @@ def _figure(path: str, real_recs, sims) -> None:
             ax.tick_params(labelsize=6)
     axes[0][0].set_ylabel("real DVS128\n(y px)", fontsize=8)
     axes[1][0].set_ylabel("simulated DVS128\n(y px)", fontsize=8)
-    fig.suptitle("2000-event windows: real DVS128 pen recordings (top) and the simulator (bottom); x px right, y px up",
+    fig.suptitle("2000-event windows: real DVS128 (DVS128-2017-03-21-short.aedat, a pen; top) and the simulator "
+                 "(wrist at 30°; bottom). x px right, y px up",
                  fontsize=9)
     fig.legend(handles=[Patch(color="red", label="ON"), Patch(color="blue", label="OFF")], loc="lower center", ncol=2,
                fontsize=8, frameon=False)
