@@ -258,3 +258,15 @@ def test_bad_inputs_raise():
         sensor.step(np.ones((10, 10)), 1000)
     with pytest.raises(ValueError):
         SensorConfig(threshold_on=0.0)
+
+
+def test_simulating_only_the_pixels_that_can_change_loses_nothing():
+    from dvsgrasp.viz import event_counts
+
+    kw = dict(min_events=10**9, max_duration_s=0.08)  # the same frames for both
+    fast = simulate_recording("pan", 1, "back", 20.0, seed=0, **kw)
+    full = simulate_recording("pan", 1, "back", 20.0, seed=0, track_pixels=False, **kw)
+    assert len(fast) == pytest.approx(len(full), rel=0.005) and len(full) > 5000
+    a = sum(event_counts(fast.events, (W, H))).astype(float).ravel()
+    b = sum(event_counts(full.events, (W, H))).astype(float).ravel()
+    assert np.corrcoef(a, b)[0, 1] > 0.999

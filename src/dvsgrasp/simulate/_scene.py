@@ -176,6 +176,7 @@ def simulate_recording(
     sensor: SensorConfig | None = None,
     motion: MotionConfig | None = None,
     texture: ObjectTexture | None = None,
+    track_pixels: bool = True,
 ) -> Recording:
     """Simulate one recording: an object instance in a pose, the wrist at ``rotation_deg``.
 
@@ -201,6 +202,9 @@ def simulate_recording(
         Sensor and motion parameters (defaults: :class:`SensorConfig`, :class:`MotionConfig`).
     texture : ObjectTexture, optional
         A pre-rendered texture of this object (saves rendering it again for each rotation).
+    track_pixels : bool
+        Simulate only the pixels the motion can change (default). False runs every pixel in every
+        frame: several times slower, for checking that the shortcut changes nothing that matters.
 
     Returns
     -------
@@ -240,6 +244,7 @@ def simulate_recording(
     gxf, gyf = gx.ravel(), gy.ravel()
     prev_pix = np.zeros(0, np.intp)
     mark = np.zeros(W * H, bool)
+    all_pix = np.arange(W * H)
     frame_index = 1
     x0, x1, y0, y1 = texture.extent
     corners = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
@@ -271,6 +276,8 @@ def simulate_recording(
                 mark[behind] = True
                 pix = np.flatnonzero(mark)
                 mark[pix] = False
+        if not track_pixels:
+            pix = all_pix
         prev_pix = pix
         apx, apy = gxf[pix], gyf[pix]
         times = idx * dt_us
