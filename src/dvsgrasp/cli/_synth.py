@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 
@@ -42,6 +43,9 @@ def _run(args: argparse.Namespace) -> int:
         print("dvsgrasp: error: --instances, --min-windows and --workers must be >= 1, --rotation-step in (0, 180]",
               file=sys.stderr)
         return 2
+    if os.path.exists(args.out_dir) and not os.path.isdir(args.out_dir):
+        print(f"dvsgrasp: error: {args.out_dir}: exists and is not a folder", file=sys.stderr)
+        return 1
     rows = build_benchmark(
         args.out_dir,
         seed=args.seed,
