@@ -126,8 +126,18 @@ class DvsSensor:
     ``step(frame, t_us)`` advances by one frame and returns that interval's signal events;
     ``finish()`` adds the background activity for the whole time fed, enforces the refractory period
     on the noise, and returns the sorted event array. ``step`` may be given a ``region`` (row and
-    column slices) when the rest of the frame is known not to change: the pixels outside it are then
-    left at rest, which is exact for them and much faster for a small object on a white background.
+    column slices) or a list of ``pixels`` when the rest of the frame is known not to change: the
+    other pixels are then left at rest, which is exact for them and much faster for a small object
+    on a white background; ``step_many`` runs several such frames at once.
+
+    Attributes
+    ----------
+    threshold_on, threshold_off : ndarray, shape (height * width,)
+        Each pixel's thresholds (log units), flat: index ``y * width + x``.
+    hot_pixels : ndarray of int
+        Flat indices of the hot pixels; ``hot_rates_hz`` their rates.
+    n_signal : int
+        Signal (non-noise) events emitted since :meth:`reset`.
     """
 
     def __init__(
