@@ -389,13 +389,16 @@ def edge_scores(mirrors: np.ndarray, angles_deg: np.ndarray) -> np.ndarray:
     45° or an even mix.
     """
     gu, gv = _sobel(mirrors)
-    th = np.radians(np.asarray(angles_deg, dtype=np.float64))[:, None, None]
-    gn = gu * np.cos(th).astype(np.float32) + gv * np.sin(th).astype(np.float32)
     k = len(gu)
-    total = np.einsum("ij,ij->i", gu.reshape(k, -1), gu.reshape(k, -1)) + np.einsum(
-        "ij,ij->i", gv.reshape(k, -1), gv.reshape(k, -1)
-    )
-    across = np.einsum("ij,ij->i", gn.reshape(k, -1), gn.reshape(k, -1))
+    gu = gu.reshape(k, -1)
+    gv = gv.reshape(k, -1)
+    suu = np.einsum("ij,ij->i", gu, gu).astype(np.float64)
+    svv = np.einsum("ij,ij->i", gv, gv).astype(np.float64)
+    suv = np.einsum("ij,ij->i", gu, gv).astype(np.float64)
+    th = np.radians(np.asarray(angles_deg, dtype=np.float64))
+    c, s = np.cos(th), np.sin(th)
+    total = suu + svv
+    across = c * c * suu + 2 * c * s * suv + s * s * svv  # Σ (∇W·n)², n = (cos θ, sin θ)
     return np.where(total > 0, across / np.maximum(total, 1e-30), 0.0)
 
 
