@@ -20,16 +20,17 @@ from dvsgrasp.simulate import CLASSES, build_benchmark, render_object, simulate_
 
 def per_recording(seed: int = 0) -> None:
     t_render, t_sim, n_ev, dur = [], [], [], []
+    print("CPU time of one process (time.process_time)")
     print(f"{'class':18s} {'render ms':>9s} {'sim ms/rec':>10s} {'events':>7s} {'sim. dur ms':>11s}")
     for c in CLASSES:
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         tex = render_object(c, 0, "front", seed)
-        tr = time.perf_counter() - t0
+        tr = time.process_time() - t0
         ts, ns, ds = [], [], []
         for rot in (-90.0, -45.0, 0.0, 45.0):
-            t0 = time.perf_counter()
+            t0 = time.process_time()  # CPU time: what the recording costs, whatever else runs
             rec = simulate_recording(c, 0, "front", rot, seed, texture=tex)
-            ts.append(time.perf_counter() - t0)
+            ts.append(time.process_time() - t0)
             ns.append(len(rec))
             ds.append(rec.meta["duration_us"] / 1e3)
         t_render.append(tr)
