@@ -301,3 +301,23 @@ def test_detection_by_magic_beats_extension(tmp_path):
     q.write_bytes(b"\x00\x01")
     with pytest.raises(FormatError, match="Prophesee"):
         dvsgrasp.detect_format(q)
+
+
+@pytest.mark.real
+def test_aedat4_truncated_and_bad_header(real_dir, tmp_path):
+    data = (real_dir / "aestream/davis.aedat4").read_bytes()
+    path = tmp_path / "cut.aedat4"
+    path.write_bytes(data[: len(data) // 2])
+    with pytest.warns(TruncatedDataWarning, match=r"at byte 543465; the last 52270 byte"):
+        rec = dvsgrasp.read_events(path)
+    whole = dvsgrasp.read_events(real_dir / "aestream/davis.aedat4")
+    np.testing.assert_array_equal(rec.events, whole.events[: len(rec)])
+    assert 0 < len(rec) < len(whole)
+    bad = bytearray(data)
+    bad[285] = 0xE1  # not UTF-8 inside the XML description: the library would abort the process
+    path.write_bytes(bytes(bad))
+    with pytest.raises(CorruptDataError, match="not UTF-8 XML"):
+        dvsgrasp.read_events(path)
+    path.write_bytes(data[:20])
+    with pytest.raises(CorruptDataError, match="header claims"):
+        dvsgrasp.read_events(path)

@@ -43,7 +43,9 @@ _RECORD = np.dtype([("a0", "u1"), ("a1", "u1"), ("a2", "u1"), ("a3", "u1"), ("t"
 _RECORD_WORDS = np.dtype([("a", ">u4"), ("t", ">u4")])
 _WRAP = np.int64(1) << 32
 _HALF = np.int64(1) << 31
-_BLOCK = 1 << 17  # events decoded per pass: keeps the temporaries in cache
+_BLOCK = 1 << 14  # events decoded per pass: keeps the temporaries in cache (measured best of 2^13..2^17)
+# EVENT_DTYPE seen as t, x+y in one 32-bit word, p: one strided write for both coordinates
+_OUT_WORDS = np.dtype([("t", "<i8"), ("xy", "<u4"), ("p", "u1")])
 _MAX_HEADER = 16 << 20  # a header longer than 16 MiB is not a header
 
 DVS128_CHIP = "ch.unizh.ini.jaer.chip.retina.DVS128"
@@ -179,48 +181,72 @@ class _Decoder:
         self.offset = np.int64(0)  # multiple of 2^32 added by the wraps so far
 
     def decode(self, buf: "bytes | bytearray | memoryview | np.ndarray") -> np.ndarray:
-        rec = np.frombuffer(buf, dtype=_RECORD)
+        if self.layout == "dvs128":
+            rec = np.frombuffer(buf, dtype="<u8")
+        else:
+            rec = np.frombuffer(buf, dtype=_RECORD)
         n = len(rec)
         out = np.empty(n, dtype=EVENT_DTYPE)
         m = 0
         for s in range(0, n, _BLOCK):
-            m += self._decode_block(rec[s : s + _BLOCK], out[m:])
+            if self.layout == "dvs128":
+                m += self._decode_dvs128(rec[s : s + _BLOCK], out[m:])
+            else:
+                m += self._decode_davis(rec[s : s + _BLOCK], out[m:])
         self.n_records += n
         return out[:m] if m < n else out
 
-    def _decode_block(self, r: np.ndarray, out: np.ndarray) -> int:
-        """Decode records ``r`` into the start of ``out``; return the number of events written."""
-        if self.layout == "dvs128":
-            special = (r["a0"] >= 0x80) | (r["a2"] >= 0x80)  # bit 31 or bit 15
-        else:
-            special = (r["a0"] >= 0x80) | ((r["a2"] & 0x04) != 0)  # bit 31 (APS/IMU) or bit 10 (ext. input)
+    def _decode_dvs128(self, r: np.ndarray, out: np.ndarray) -> int:
+        """DVS128 records as little-endian uint64 words (memory order a0 a1 a2 a3 t0 t1 t2 t3).
+
+        Why this shape: every operation runs on contiguous 32-bit temporaries that stay in cache,
+        and the packed output is written in three strided passes (t, x+y as one 32-bit word, p).
+        """
+        lo = r.astype(np.uint32)  # the address bytes; in this word a0 is bits 0-7 ... a3 bits 24-31
+        special = lo & np.uint32(0x00800080)  # address bit 31 (a0 bit 7) or bit 15 (a2 bit 7)
+        if special.any():
+            keep = special == 0
+            self.n_special += int(len(keep) - np.count_nonzero(keep))
+            r, lo = r[keep], lo[keep]
+        n = len(r)
+        o = out[:n].view(_OUT_WORDS)
+        # x = 127 - ((a & 0xFE) >> 1) = 127 - (a3 >> 1); y = (a & 0x7F00) >> 8 = a2 & 0x7F; ON = bit 0 clear
+        o["xy"] = (np.uint32(127) - (lo >> np.uint32(25))) | (((lo >> np.uint32(16)) & np.uint32(0x7F)) << np.uint32(16))
+        o["p"] = ((lo >> np.uint32(24)) & np.uint32(1)) ^ np.uint32(1)
+        if self.width < 128 or self.height < 128:
+            check_bounds(out[:n], self.width, self.height, self.path, self.n_events)
+        if n:
+            ts = (r >> np.uint64(32)).astype(np.uint32).byteswap()  # the big-endian timestamp
+            if self.offset == 0 and int(ts[0]) >= self.last_raw and not (ts[1:] < ts[:-1]).any():
+                o["t"] = ts
+                self.last_raw = int(ts[-1])
+            else:
+                self._times(ts, out[:n])
+        self.n_events += n
+        return n
+
+    def _decode_davis(self, r: np.ndarray, out: np.ndarray) -> int:
+        """Decode DAVIS records ``r`` into the start of ``out``; return the number of events written."""
+        special = (r["a0"] >= 0x80) | ((r["a2"] & 0x04) != 0)  # bit 31 (APS/IMU) or bit 10 (ext. input)
         if special.any():
             self.n_special += int(np.count_nonzero(special))
             r = r[~special]
         n = len(r)
         o = out[:n]
-        if self.layout == "dvs128":
-            a3 = r["a3"]
-            o["x"] = 127 - (a3 >> 1)
-            o["y"] = r["a2"] & 0x7F
-            o["p"] = (a3 & 1) ^ 1
-        else:
-            a = np.ascontiguousarray(r).view(_RECORD_WORDS)["a"].astype(np.uint32)
-            xr = (a >> 12) & 0x3FF
-            y = (a >> 22) & 0x1FF
-            p = (a >> 11) & 1
-            bad = (xr >= self.width) | (y >= self.height)
-            if bad.any():
-                i = int(np.argmax(bad))
-                raise CorruptDataError(
-                    f"{self.path}: event {self.n_events + i} (address 0x{int(a[i]):08x}) has x={int(xr[i])}, "
-                    f"y={int(y[i])}, outside the {self.width}x{self.height} sensor"
-                )
-            o["x"] = (self.width - 1) - xr.astype(np.int16)
-            o["y"] = y
-            o["p"] = p
-        if self.width < 128 or self.height < 128:
-            check_bounds(o, self.width, self.height, self.path, self.n_events)
+        a = np.ascontiguousarray(r).view(_RECORD_WORDS)["a"].astype(np.uint32)
+        xr = (a >> 12) & 0x3FF
+        y = (a >> 22) & 0x1FF
+        p = (a >> 11) & 1
+        bad = (xr >= self.width) | (y >= self.height)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise CorruptDataError(
+                f"{self.path}: event {self.n_events + i} (address 0x{int(a[i]):08x}) has x={int(xr[i])}, "
+                f"y={int(y[i])}, outside the {self.width}x{self.height} sensor"
+            )
+        o["x"] = (self.width - 1) - xr.astype(np.int16)
+        o["y"] = y
+        o["p"] = p
         if n:
             self._times(r["t"], o)
         self.n_events += n
