@@ -181,12 +181,18 @@ class _Decoder:
         self.offset = np.int64(0)  # multiple of 2^32 added by the wraps so far
 
     def decode(self, buf: "bytes | bytearray | memoryview | np.ndarray") -> np.ndarray:
+        """Decode whole records ``buf`` into a new event array."""
+        out = np.empty(len(buf) // 8, dtype=EVENT_DTYPE)
+        m = self.decode_into(buf, out)
+        return out[:m] if m < len(out) else out
+
+    def decode_into(self, buf: "bytes | bytearray | memoryview | np.ndarray", out: np.ndarray) -> int:
+        """Decode whole records ``buf`` into the start of ``out``; return the number of events written."""
         if self.layout == "dvs128":
             rec = np.frombuffer(buf, dtype="<u8")
         else:
             rec = np.frombuffer(buf, dtype=_RECORD)
         n = len(rec)
-        out = np.empty(n, dtype=EVENT_DTYPE)
         m = 0
         for s in range(0, n, _BLOCK):
             if self.layout == "dvs128":
@@ -194,7 +200,7 @@ class _Decoder:
             else:
                 m += self._decode_davis(rec[s : s + _BLOCK], out[m:])
         self.n_records += n
-        return out[:m] if m < n else out
+        return m
 
     def _decode_dvs128(self, r: np.ndarray, out: np.ndarray) -> int:
         """DVS128 records as little-endian uint64 words (memory order a0 a1 a2 a3 t0 t1 t2 t3).
@@ -314,13 +320,28 @@ def _meta(header: Header, layout: str, dec: _Decoder) -> dict[str, Any]:
 def read(path: str) -> Recording:
     """Read a whole AEDAT 2.0 file. See the module docstring for the layouts."""
     f, header, layout, w, h = _open(path)
-    with f:
-        data = f.read()
     dec = _Decoder(path, layout, w, h, header.data_start)
-    n = len(data) // 8
-    if len(data) % 8:
-        warn_truncated(path, len(data) % 8, header.data_start + 8 * n, "8-byte AEDAT 2.0 record")
-    events = dec.decode(memoryview(data)[: 8 * n])
+    with f:
+        size = os.fstat(f.fileno()).st_size - header.data_start
+        n = max(size, 0) // 8
+        events = np.empty(n, dtype=EVENT_DTYPE)
+        # Read in blocks into one reused buffer: no copy of the whole file is ever held.
+        block = bytearray(8 << 20)
+        view = memoryview(block)
+        m = done = 0
+        while done < n:
+            k = min(len(block) // 8, n - done)
+            got = f.readinto(view[: 8 * k])
+            if got < 8 * k:  # the file shrank while we read it
+                k = got // 8
+                if k == 0:
+                    break
+            m += dec.decode_into(view[: 8 * k], events[m:])
+            done += k
+        if size % 8:
+            warn_truncated(path, size % 8, header.data_start + 8 * n, "8-byte AEDAT 2.0 record")
+        if m < n:
+            events = events[:m].copy()
     return Recording(events, w, h, format="aedat2", meta=_meta(header, layout, dec), path=path)
 
 
