@@ -87,8 +87,15 @@ def main() -> int:
 
     got = vec()
     assert np.array_equal(got, ev), "vectorised decode differs from the written events"
+    out = np.empty_like(got)
+
+    def vec_into() -> int:
+        return _aedat2._Decoder("<mem>", "dvs128", 128, 128, 0).decode_into(buf, out)
+
+    t_into = best_of(vec_into)
+    rows.append(("vectorised numpy, into a reused array (steady state, as in streaming)", n, t_into))
     t_vec = best_of(vec)
-    rows.append(("vectorised numpy, bytes in memory", n, t_vec))
+    rows.append(("vectorised numpy, into a fresh array (includes its page faults)", n, t_vec))
 
     with tempfile.NamedTemporaryFile(suffix=".aedat", dir=args.dir, delete=False) as f:
         path = f.name
@@ -112,7 +119,8 @@ def main() -> int:
     print("|---|---:|---:|---:|")
     for name, m, t in rows:
         print(f"| {name} | {m:,} | {t:.3f} | {m / t / 1e6:.1f} |")
-    print(f"\nspeed-up of the vectorised decoder over the loop: {t_loop * n / args.loop_events / t_vec:.0f}x")
+    print(f"\nspeed-up of the vectorised decoder over the loop: {t_loop * n / args.loop_events / t_into:.0f}x "
+          f"(steady state), {t_loop * n / args.loop_events / t_vec:.0f}x (fresh array)")
 
     if args.big_gb > 0:
         del ev, buf, got

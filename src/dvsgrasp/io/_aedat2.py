@@ -179,6 +179,7 @@ class _Decoder:
         self.n_special = 0
         self.last_raw = -1  # last raw (unsigned 32-bit) timestamp seen, -1 before the first
         self.offset = np.int64(0)  # multiple of 2^32 added by the wraps so far
+        self._tmp: tuple[np.ndarray, np.ndarray] | None = None  # reused uint32 work buffers (one block)
 
     def decode(self, buf: "bytes | bytearray | memoryview | np.ndarray") -> np.ndarray:
         """Decode whole records ``buf`` into a new event array."""
@@ -217,8 +218,19 @@ class _Decoder:
         n = len(r)
         o = out[:n].view(_OUT_WORDS)
         # x = 127 - ((a & 0xFE) >> 1) = 127 - (a3 >> 1); y = (a & 0x7F00) >> 8 = a2 & 0x7F; ON = bit 0 clear
-        o["xy"] = (np.uint32(127) - (lo >> np.uint32(25))) | (((lo >> np.uint32(16)) & np.uint32(0x7F)) << np.uint32(16))
-        o["p"] = ((lo >> np.uint32(24)) & np.uint32(1)) ^ np.uint32(1)
+        if self._tmp is None:
+            self._tmp = (np.empty(_BLOCK, np.uint32), np.empty(_BLOCK, np.uint32))
+        a, b = self._tmp[0][:n], self._tmp[1][:n]
+        # x + (y << 16) = (127 - (a3 >> 1)) | ((a2 & 0x7F) << 16), in place on reused buffers
+        np.right_shift(lo, np.uint32(25), out=a)
+        np.subtract(np.uint32(127), a, out=a)
+        np.bitwise_and(lo, np.uint32(0x007F0000), out=b)
+        np.bitwise_or(a, b, out=a)
+        o["xy"] = a
+        np.right_shift(lo, np.uint32(24), out=b)
+        np.bitwise_and(b, np.uint32(1), out=b)
+        np.bitwise_xor(b, np.uint32(1), out=b)
+        o["p"] = b
         if self.width < 128 or self.height < 128:
             check_bounds(out[:n], self.width, self.height, self.path, self.n_events)
         if n:
