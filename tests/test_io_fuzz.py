@@ -20,10 +20,10 @@ import dvsgrasp
 from dvsgrasp import DvsGraspError, TruncatedDataWarning
 from dvsgrasp.events import make_events
 
-from test_io_formats import REAL, encode_aedat3  # tests/ is on sys.path (rootdir conftest)
+from conftest import REAL_DIR  # tests/ is on sys.path (rootdir conftest): the seeds are built at collection
+from test_io_formats import REAL, encode_aedat3
 
 SETTINGS = settings(max_examples=int(os.environ.get("DVSGRASP_FUZZ_EXAMPLES", 60)), deadline=None, suppress_health_check=[HealthCheck.too_slow])
-REAL_DIR = Path(os.environ.get("DVSGRASP_REAL_DATA", Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "real")).resolve()
 _SEED_BYTES = 24_000  # a prefix of each real file: enough for headers and thousands of events, fast to fuzz
 
 
