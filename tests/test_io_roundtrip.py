@@ -130,3 +130,23 @@ def test_unknown_format_and_missing_file(tmp_path):
         dvsgrasp.read_events(tmp_path / "missing.aedat")
     with pytest.raises(ValueError):
         list(dvsgrasp.iter_windows(path, n_events=0))
+
+
+@pytest.mark.parametrize("chunk", [1, 777, 1999, 2001, 4000])
+def test_windows_exact_across_chunk_borders(tmp_path, monkeypatch, chunk):
+    import dvsgrasp.io as io
+
+    rec = _rec(9_500, w=128, h=128)
+    rec = rec.with_events(rec.events.copy())
+    rec.events["t"] -= rec.events["t"][0]  # AEDAT 2.0 times are 32-bit
+    path = tmp_path / "w.aedat"
+    dvsgrasp.write_events(path, rec)
+    real_iter_chunks = io.iter_chunks
+    monkeypatch.setattr(io, "iter_chunks", lambda p, n, f=None: real_iter_chunks(p, chunk, f))
+    wins = list(dvsgrasp.iter_windows(path, n_events=2000, partial=True))
+    assert [w.meta["window"] for w in wins] == [0, 1, 2, 3, 4]
+    assert [len(w) for w in wins] == [2000] * 4 + [1500]
+    np.testing.assert_array_equal(np.concatenate([w.events for w in wins]), rec.events)
+    for w in wins:
+        k = w.meta["window"]
+        np.testing.assert_array_equal(w.events, rec.events[2000 * k : 2000 * (k + 1)])
