@@ -136,3 +136,14 @@ def test_small_and_large_objects(shape):
         ev = shape_events(shape, -52.0, scale=scale)
         res = estimate_orientation(ev)
         assert angle_error(res.angle_deg, -52.0) <= 5.0, (scale, res.angle_deg)
+
+
+@pytest.mark.parametrize("rule", ["strong", "all", "perpendicular"])
+def test_candidate_rules_agree_on_a_clean_elongated_shape(rule):
+    res = estimate_orientation(shape_events("rectangle", -20.0), candidates=rule)
+    assert angle_error(res.angle_deg, -20.0) <= 3.0
+
+
+def test_unknown_candidate_rule_raises():
+    with pytest.raises(ValueError):
+        estimate_orientation(shape_events("rectangle", 0.0), candidates="best")

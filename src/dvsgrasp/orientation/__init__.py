@@ -54,6 +54,8 @@ METHODS = ("prst", "pca")
 #: evidence); the pipeline runs a streaming :class:`~dvsgrasp.windows.BackgroundActivityFilter` instead.
 DEFAULT_NOISE_FILTER = None
 
+#: Default of ``candidates`` (see docs/orientation.md for the evidence).
+DEFAULT_CANDIDATES = "strong"
 #: Default of ``min_symmetry`` (see docs/orientation.md for the evidence).
 DEFAULT_MIN_SYMMETRY = 0.9
 #: Default of ``min_peak_symmetry``.
@@ -86,6 +88,8 @@ def estimate_orientation(
     margin: int = DEFAULT_MARGIN,
     stride: int = DEFAULT_STRIDE,
     edge_threshold: float = DEFAULT_EDGE_THRESHOLD,
+    candidates: str = DEFAULT_CANDIDATES,
+    perpendicular_tol_deg: float = 15.0,
     min_symmetry: float = DEFAULT_MIN_SYMMETRY,
     refine: bool = True,
     min_peak_symmetry: float = DEFAULT_MIN_PEAK_SYMMETRY,
@@ -119,8 +123,15 @@ def estimate_orientation(
         The Sobel edge check passes a candidate whose mirror matrix has at least this share of its gradient
         energy across the axis, i.e. in edges parallel to it (:func:`~dvsgrasp.orientation._prst.edge_scores`).
         When no candidate passes, all compete on W_D.
+    candidates : {"strong", "all", "perpendicular"}
+        Which candidates compete on W_D after the edge check (when none passes, all do). ``"all"``: every
+        local maximum (the paper). ``"strong"`` (default): only those whose S reaches ``min_symmetry`` (below).
+        ``"perpendicular"``: the strongest axis and the local maximum nearest its perpendicular (within
+        ``perpendicular_tol_deg``), for objects with one or two perpendicular mirror axes.
+    perpendicular_tol_deg : float
+        For ``candidates="perpendicular"``.
     min_symmetry : float
-        Of the candidates that passed the edge check, only those whose S rises at least this share of the way
+        For ``candidates="strong"``: of the candidates that passed the edge check, only those whose S rises at least this share of the way
         from S's minimum to the best of them compete on W_D (ours; 0 = the paper: all of them). Weak maxima
         are not symmetry axes (the diagonals of a box-like object), and W_D, which is smaller along a diagonal
         of a near-square shape, would pick them.
@@ -212,12 +223,32 @@ def estimate_orientation(
     scores = edge_scores(mirrors, cand_deg)
     ok = scores >= edge_threshold
     wd = weighted_distances(mirrors, cand_deg, centre)
-    pool = ok if ok.any() else np.ones_like(ok)
-    if min_symmetry > 0:
-        # of the candidates left, only the strong symmetry axes compete on W_D (see ``min_symmetry``)
-        lo = float(sym.min())
-        hi = float(sym[cand][pool].max())
-        pool = pool & ((sym[cand] - lo) >= min_symmetry * (hi - lo))
+    if candidates == "perpendicular":
+        # a household object has one mirror axis or two perpendicular ones: the strongest axis, and the
+        # candidate nearest to its perpendicular (if within tolerance); spurious maxima in between (the
+        # diagonals of a box) do not compete
+        best = int(np.argmax(sym[cand]))
+        pool = np.zeros(len(cand), dtype=bool)
+        pool[best] = True
+        off = np.abs(((cand_deg - cand_deg[best]) % 180.0) - 90.0)
+        off[best] = np.inf
+        near = int(np.argmin(off))
+        if off[near] <= perpendicular_tol_deg:
+            pool[near] = True
+        passing = pool & ok
+        if passing.any():
+            pool = passing
+    elif candidates == "strong":
+        pool = ok if ok.any() else np.ones_like(ok)
+        if min_symmetry > 0:
+            # of the candidates left, only the strong symmetry axes compete on W_D
+            lo = float(sym.min())
+            hi = float(sym[cand][pool].max())
+            pool = pool & ((sym[cand] - lo) >= min_symmetry * (hi - lo))
+    elif candidates == "all":
+        pool = ok if ok.any() else np.ones_like(ok)
+    else:
+        raise ValueError(f"candidates must be 'perpendicular', 'strong' or 'all', got {candidates!r}")
     j = int(np.argmin(np.where(pool, wd, np.inf)))
     grid_angle = float(cand_deg[j])
     peak = float(sym[cand[j]])
