@@ -24,7 +24,6 @@ unwrapped to int64: a step back by more than 2^31 µs is a wrap (+2^32), any oth
 from __future__ import annotations
 
 import datetime as _dt
-import io
 import os
 import re
 from dataclasses import dataclass, field

@@ -20,7 +20,6 @@ from typing import Iterator
 
 import numpy as np
 
-from ..errors import CorruptDataError
 from ..events import EVENT_DTYPE, Recording
 from ._common import check_order, warn_truncated
 
@@ -84,8 +83,6 @@ def iter_chunks(path: str, chunk_events: int) -> Iterator[Recording]:
         ev["x"] = r["x"]
         ev["y"] = (h - 1) - r["y"].astype(np.int16)
         ev["p"] = r["pt"] >> 7
-        if (ev["y"] < 0).any():  # cannot happen with the sizes above; kept as a guard for edits
-            raise CorruptDataError(f"{path}: event y outside the {w}x{h} sensor")
         if len(ev):
             last = int(t[-1])
             first += len(ev)

@@ -2,17 +2,16 @@
 
 from __future__ import annotations
 
-import os
 import warnings
 from typing import Iterator
 
 import numpy as np
 
-from ..errors import CorruptDataError, EventOrderError, FormatError, TruncatedDataWarning
-from ..events import EVENT_DTYPE, Recording
+from ..errors import CorruptDataError, EventOrderError, TruncatedDataWarning
+from ..events import Recording
 
 __all__ = [
-    "fspath",
+    "FATAL",
     "warn_truncated",
     "check_order",
     "check_bounds",
@@ -24,10 +23,6 @@ __all__ = [
 #: Exceptions a Python program must never swallow; everything else a third-party decoder raises
 #: (including pyo3's PanicException, a BaseException) becomes a CorruptDataError.
 FATAL = (KeyboardInterrupt, SystemExit, GeneratorExit, MemoryError)
-
-
-def fspath(path: "str | os.PathLike[str]") -> str:
-    return os.fspath(path)
 
 
 def read_prefix(path: str, n: int = 4096) -> bytes:
@@ -84,16 +79,3 @@ def slice_chunks(recording: Recording, chunk_events: int) -> Iterator[Recording]
         return
     for start in range(0, len(ev), chunk_events):
         yield recording.with_events(ev[start : start + chunk_events])
-
-
-def empty(n: int = 0) -> np.ndarray:
-    return np.zeros(n, dtype=EVENT_DTYPE)
-
-
-def require(cond: bool, message: str, exc: type = CorruptDataError) -> None:
-    if not cond:
-        raise exc(message)
-
-
-def format_error(path: str, message: str) -> FormatError:
-    return FormatError(f"{path}: {message}")
