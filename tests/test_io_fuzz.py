@@ -79,7 +79,8 @@ def _check(data: bytes, fmt: str | None, ext: str) -> None:
             warnings.simplefilter("ignore", TruncatedDataWarning)
             try:
                 rec = dvsgrasp.read_events(name, format=fmt)
-            except DvsGraspError:
+            except DvsGraspError as exc:
+                assert "\n" not in str(exc), f"a multi-line message: {exc!r}"
                 return
             dvsgrasp.validate_events(rec.events, rec.sensor_size)
             try:

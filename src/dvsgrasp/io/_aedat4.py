@@ -28,7 +28,7 @@ import numpy as np
 
 from ..errors import CorruptDataError, FormatError
 from ..events import EVENT_DTYPE, Recording
-from ._common import FATAL, check_order, warn_truncated
+from ._common import FATAL, check_order, one_line, warn_truncated
 
 __all__ = ["read", "iter_chunks"]
 
@@ -45,7 +45,7 @@ def _decoder(source: str, path: str) -> Any:
     except (FileNotFoundError, *FATAL):
         raise
     except BaseException as exc:  # RuntimeError/OSError/ValueError, or a Rust panic (a BaseException)
-        raise CorruptDataError(f"{path}: AEDAT 4 header cannot be decoded ({exc})") from None
+        raise CorruptDataError(f"{path}: AEDAT 4 header cannot be decoded ({one_line(exc)})") from None
 
 
 _MAX_HEADER = 16 << 20
@@ -119,7 +119,7 @@ def _framing(path: str) -> tuple[list[int], int, bool]:
             # The library panics (sometimes aborting the process) on a header that is not UTF-8 XML.
             ElementTree.fromstring(info.decode("utf-8"))
         except (UnicodeDecodeError, ElementTree.ParseError) as exc:
-            raise CorruptDataError(f"{path}: AEDAT 4 header description (byte {start}) is not UTF-8 XML: {exc}") from None
+            raise CorruptDataError(f"{path}: AEDAT 4 header description (byte {start}) is not UTF-8 XML: {one_line(exc)}") from None
         table = _data_table_position(hbytes)
         pos = start + hl
         intact = pos <= table <= size  # the data table is where the header says: packets end there
@@ -152,7 +152,7 @@ def _streams(dec: Any, path: str) -> dict[int, dict[str, Any]]:
     except FATAL:
         raise
     except BaseException as exc:
-        raise CorruptDataError(f"{path}: AEDAT 4 stream table cannot be decoded ({exc})") from None
+        raise CorruptDataError(f"{path}: AEDAT 4 stream table cannot be decoded ({one_line(exc)})") from None
 
 
 def iter_chunks(path: str, chunk_events: int) -> Iterator[Recording]:
@@ -209,7 +209,7 @@ def _decode(source: str, path: str, chunk_events: int, n_complete: int | None = 
         except BaseException as exc:  # the library's errors, or a Rust panic (a BaseException)
             if n_complete is not None and n_packets >= n_complete:
                 break  # a copy without its data table: the library trips over the end after the last packet
-            raise CorruptDataError(f"{path}: AEDAT 4 packet {n_packets} cannot be decoded ({exc})") from None
+            raise CorruptDataError(f"{path}: AEDAT 4 packet {n_packets} cannot be decoded ({one_line(exc)})") from None
         n_packets += 1
         if packet.get("stream_id") != sid or "events" not in packet:
             continue

@@ -17,12 +17,19 @@ __all__ = [
     "check_bounds",
     "slice_chunks",
     "read_prefix",
+    "one_line",
 ]
 
 
 #: Exceptions a Python program must never swallow; everything else a third-party decoder raises
 #: (including pyo3's PanicException, a BaseException) becomes a CorruptDataError.
 FATAL = (KeyboardInterrupt, SystemExit, GeneratorExit, MemoryError)
+
+
+def one_line(exc: BaseException, limit: int = 160) -> str:
+    """A third-party error as one short line (library messages can span lines)."""
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return text if len(text) <= limit else text[: limit - 1] + "…"
 
 
 def read_prefix(path: str, n: int = 4096) -> bytes:

@@ -23,7 +23,7 @@ import numpy as np
 
 from ..errors import CorruptDataError, FormatError
 from ..events import EVENT_DTYPE, Recording
-from ._common import FATAL, check_order
+from ._common import FATAL, check_order, one_line
 
 __all__ = ["read"]
 
@@ -55,7 +55,7 @@ def read(path: str) -> Recording:
     except (FileNotFoundError, *FATAL):
         raise
     except BaseException as exc:  # a Rust panic is a BaseException
-        raise CorruptDataError(f"{path}: Event Stream cannot be decoded ({exc})") from None
+        raise CorruptDataError(f"{path}: Event Stream cannot be decoded ({one_line(exc)})") from None
     if len(arr) and (int(arr["x"].max()) >= w or int(arr["y"].max()) >= h):
         bad = (arr["x"] >= w) | (arr["y"] >= h)
         i = int(np.argmax(bad))

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..errors import CorruptDataError, DvsGraspError, FormatError
 from ..events import EVENT_DTYPE, Recording, make_events
-from ._common import check_bounds, check_order
+from ._common import check_bounds, check_order, one_line
 
 __all__ = ["read", "iter_chunks", "write"]
 
@@ -40,7 +40,7 @@ def _open(path: str) -> Any:
     except FileNotFoundError:
         raise
     except (OSError, ValueError, KeyError, RuntimeError) as exc:
-        raise CorruptDataError(f"{path}: not a readable HDF5 file: {str(exc).splitlines()[0]}") from None
+        raise CorruptDataError(f"{path}: not a readable HDF5 file: {one_line(exc)}") from None
 
 
 def _columns(f: Any, path: str) -> dict[str, Any]:
@@ -85,7 +85,7 @@ def _slice(cols: dict[str, Any], s: int, e: int, path: str) -> np.ndarray:
     try:
         data = {k: np.asarray(v[s:e]) for k, v in cols.items()}
     except (OSError, ValueError, RuntimeError, KeyError) as exc:
-        raise CorruptDataError(f"{path}: events {s}..{e} cannot be read: {str(exc).splitlines()[0]}") from None
+        raise CorruptDataError(f"{path}: events {s}..{e} cannot be read: {one_line(exc)}") from None
     t = data["t"]
     if np.issubdtype(t.dtype, np.floating):
         t = np.rint(t)
@@ -104,7 +104,7 @@ def iter_chunks(path: str, chunk_events: int) -> Iterator[Recording]:
         raise
     except (OSError, RuntimeError, KeyError, ValueError, TypeError, AttributeError, IndexError) as exc:
         # h5py reports a damaged file from wherever it first trips over it
-        raise CorruptDataError(f"{path}: damaged HDF5 file: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}") from None
+        raise CorruptDataError(f"{path}: damaged HDF5 file: {one_line(exc)}") from None
 
 
 def _iter_chunks(path: str, chunk_events: int) -> Iterator[Recording]:
@@ -142,7 +142,7 @@ def read(path: str) -> Recording:
         except (DvsGraspError, FileNotFoundError):
             raise
         except (OSError, RuntimeError, KeyError, ValueError, TypeError, AttributeError, IndexError) as exc:
-            raise CorruptDataError(f"{path}: damaged HDF5 file: {exc}") from None
+            raise CorruptDataError(f"{path}: damaged HDF5 file: {one_line(exc)}") from None
         return Recording(np.zeros(0, EVENT_DTYPE), w, h, format="hdf5", path=path)
     ev = chunks[0].events if len(chunks) == 1 else np.concatenate([c.events for c in chunks])
     return chunks[0].with_events(ev)

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..errors import CorruptDataError, DvsGraspError, FormatError
 from ..events import EVENT_DTYPE, Recording, make_events
-from ._common import check_bounds, check_order
+from ._common import check_bounds, check_order, one_line
 
 __all__ = ["read", "iter_chunks", "write"]
 
@@ -36,7 +36,7 @@ def _open(path: str) -> zipfile.ZipFile:
     except (zipfile.BadZipFile, OSError, EOFError, ValueError) as exc:
         if isinstance(exc, FileNotFoundError):
             raise
-        raise CorruptDataError(f"{path}: not a readable .npz (zip) archive: {exc}") from None
+        raise CorruptDataError(f"{path}: not a readable .npz (zip) archive: {one_line(exc)}") from None
 
 
 class _Column:
@@ -53,7 +53,7 @@ class _Column:
             else:
                 shape, fortran, dtype = np.lib.format.read_array_header_2_0(self.f)
         except (ValueError, OSError, EOFError, zipfile.BadZipFile, KeyError, TypeError) as exc:
-            raise CorruptDataError(f"{path}: member {member!r} is not a valid .npy array: {exc}") from None
+            raise CorruptDataError(f"{path}: member {member!r} is not a valid .npy array: {one_line(exc)}") from None
         if dtype.hasobject:
             raise FormatError(f"{path}: member {member!r} holds Python objects; expected numbers")
         if len(shape) > 1 and not (len(shape) == 2 and 1 in shape) and dtype.names is None:
@@ -67,7 +67,7 @@ class _Column:
         try:
             buf = self.f.read(nbytes)
         except (zipfile.BadZipFile, OSError, EOFError, ValueError) as exc:
-            raise CorruptDataError(f"{self.path}: member {self.member!r} cannot be read: {exc}") from None
+            raise CorruptDataError(f"{self.path}: member {self.member!r} cannot be read: {one_line(exc)}") from None
         if len(buf) < nbytes:
             raise CorruptDataError(
                 f"{self.path}: member {self.member!r} ends after {len(buf)} of {nbytes} bytes; expected "
@@ -140,7 +140,7 @@ def iter_chunks(path: str, chunk_events: int) -> Iterator[Recording]:
     except (DvsGraspError, FileNotFoundError):
         raise
     except _DAMAGE as exc:  # a damaged archive trips zipfile/zlib/numpy wherever it is first touched
-        raise CorruptDataError(f"{path}: damaged .npz archive: {exc}") from None
+        raise CorruptDataError(f"{path}: damaged .npz archive: {one_line(exc)}") from None
 
 
 def _iter_chunks(path: str, chunk_events: int) -> Iterator[Recording]:
@@ -214,7 +214,7 @@ def read(path: str) -> Recording:
         except (DvsGraspError, FileNotFoundError):
             raise
         except _DAMAGE as exc:
-            raise CorruptDataError(f"{path}: damaged .npz archive: {exc}") from None
+            raise CorruptDataError(f"{path}: damaged .npz archive: {one_line(exc)}") from None
         return Recording(np.zeros(0, EVENT_DTYPE), w, h, format="npz", meta=meta, path=path)
     ev = chunks[0].events if len(chunks) == 1 else np.concatenate([c.events for c in chunks])
     return chunks[0].with_events(ev)

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..errors import CorruptDataError, FormatError
 from ..events import EVENT_DTYPE, Recording, make_events
-from ._common import check_bounds, check_order
+from ._common import check_bounds, check_order, one_line
 
 __all__ = ["read", "iter_chunks", "write"]
 
@@ -86,7 +86,7 @@ class _Parser:
         try:
             table = np.loadtxt(io.StringIO(text), delimiter=None if "," not in rows[0] else ",", dtype=str, ndmin=2)
         except ValueError as exc:
-            raise CorruptDataError(f"{self.path}: near event {first_event}: {exc}") from None
+            raise CorruptDataError(f"{self.path}: near event {first_event}: {one_line(exc)}") from None
         if table.shape[1] != 4:
             raise CorruptDataError(
                 f"{self.path}: event {first_event}: {table.shape[1]} columns; expected 4 ({' '.join(self.order or 'txyp')})"
@@ -103,7 +103,7 @@ class _Parser:
             y = cols["y"].astype(np.int64)
             p = cols["p"].astype(np.float64)
         except ValueError as exc:
-            raise CorruptDataError(f"{self.path}: near event {first_event}: not a number ({exc})") from None
+            raise CorruptDataError(f"{self.path}: near event {first_event}: not a number ({one_line(exc)})") from None
         if not np.isin(p, (-1, 0, 1)).all():
             i = int(np.argmax(~np.isin(p, (-1, 0, 1))))
             raise CorruptDataError(f"{self.path}: event {first_event + i}: polarity {p[i]}; expected 0/1 or -1/+1")
@@ -143,7 +143,7 @@ def _blocks(path: str, chunk_events: int) -> Iterator[tuple[_Parser, np.ndarray,
                 yield parser, ev, first
                 first += len(ev)
     except UnicodeDecodeError as exc:
-        raise CorruptDataError(f"{path}: byte {exc.start} is not UTF-8 text") from None
+        raise CorruptDataError(f"{path}: not UTF-8 text ({one_line(exc)})") from None
 
 
 def iter_chunks(path: str, chunk_events: int) -> Iterator[Recording]:
@@ -152,7 +152,7 @@ def iter_chunks(path: str, chunk_events: int) -> Iterator[Recording]:
         try:
             probe.header(f)
         except UnicodeDecodeError as exc:
-            raise CorruptDataError(f"{path}: byte {exc.start} is not UTF-8 text") from None
+            raise CorruptDataError(f"{path}: not UTF-8 text ({one_line(exc)})") from None
     meta = dict(probe.meta)
     if "width" in meta and "height" in meta:
         w, h = meta["width"], meta["height"]
