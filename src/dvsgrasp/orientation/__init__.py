@@ -87,6 +87,7 @@ def estimate_orientation(
     n_axes: int = DEFAULT_N_AXES,
     margin: int = DEFAULT_MARGIN,
     stride: int = DEFAULT_STRIDE,
+    mirror_step: int = 2,
     edge_threshold: float = DEFAULT_EDGE_THRESHOLD,
     candidates: str = DEFAULT_CANDIDATES,
     perpendicular_tol_deg: float = 15.0,
@@ -119,6 +120,8 @@ def estimate_orientation(
         Frame pixels by which I_s is extended beyond the frame for the reflections (ours; 0 = the frame only).
     stride : int
         Sample step of the S sum over the disc (2: a quarter of the pixels; 1: all).
+    mirror_step : int
+        Sample step of the mirror matrices for the edge check and W_D (2: every second pixel in u and v).
     edge_threshold : float
         The Sobel edge check passes a candidate whose mirror matrix has at least this share of its gradient
         energy across the axis, i.e. in edges parallel to it (:func:`~dvsgrasp.orientation._prst.edge_scores`).
@@ -219,10 +222,11 @@ def estimate_orientation(
     if len(cand) == 0:  # a flat S (a disc): every axis is as good; take the first maximum
         cand = np.array([int(np.argmax(sym))])
     cand_deg = axes[cand]
-    mirrors = smoothed[None, :, :] * reflector.reflect_axes(cand)
+    # the edge check and W_D on every mirror_step-th pixel: W_k varies over σ = 10 pixels
+    mirrors = smoothed[None, ::mirror_step, ::mirror_step] * reflector.reflect_axes(cand, mirror_step)
     scores = edge_scores(mirrors, cand_deg)
     ok = scores >= edge_threshold
-    wd = weighted_distances(mirrors, cand_deg, centre)
+    wd = weighted_distances(mirrors, cand_deg, centre, mirror_step)
     if candidates == "perpendicular":
         # a household object has one mirror axis or two perpendicular ones: the strongest axis, and the
         # candidate nearest to its perpendicular (if within tolerance); spurious maxima in between (the
@@ -275,7 +279,7 @@ def estimate_orientation(
         peak_symmetry=peak,
         roi=roi,
         smoothed=smoothed,
-        mirror=mirrors[j],
+        mirror=mirrors[j] if mirror_step == 1 else smoothed * reflector.reflect_axes(cand[j : j + 1])[0],
         centroid=centre,
         eigenvalues=eig,
     )

@@ -230,11 +230,12 @@ class Reflector:
     offset: tuple[int, int]  # canvas index of frame pixel (0, 0): (ou, ov)
     centre: tuple[float, float]  # (cu, cv), frame coordinates
 
-    def reflect_axes(self, axis_index: np.ndarray) -> np.ndarray:
-        """``Γ_θ(I_s)`` on the frame for grid axes (indices into ``tables.axes_deg``): (len, size, size)."""
+    def reflect_axes(self, axis_index: np.ndarray, step: int = 1) -> np.ndarray:
+        """``Γ_θ(I_s)`` on the frame for grid axes (indices into ``tables.axes_deg``): (len, size, size), or on
+        every ``step``-th pixel of the frame in u and v."""
         t = self.tables
         ou, ov = self.offset
-        return self.canvas.take(t.frame_maps[self.parity][axis_index, ov : ov + t.size, ou : ou + t.size])
+        return self.canvas.take(t.frame_maps[self.parity][axis_index, ov : ov + t.size : step, ou : ou + t.size : step])
 
     def reflect(self, angles_deg: np.ndarray) -> np.ndarray:
         """``Γ_θ(I_s)`` on the frame for any angles: (len(angles), size, size), nearest pixel."""
@@ -402,10 +403,13 @@ def edge_scores(mirrors: np.ndarray, angles_deg: np.ndarray) -> np.ndarray:
     return np.where(total > 0, across / np.maximum(total, 1e-30), 0.0)
 
 
-def weighted_distances(mirrors: np.ndarray, angles_deg: np.ndarray, centre: tuple[float, float]) -> np.ndarray:
-    """Eq. (4): ``W_D = Σ W · Dist / Σ W`` per mirror matrix, Dist the pixel centre's distance from the axis."""
+def weighted_distances(
+    mirrors: np.ndarray, angles_deg: np.ndarray, centre: tuple[float, float], step: int = 1
+) -> np.ndarray:
+    """Eq. (4): ``W_D = Σ W · Dist / Σ W`` per mirror matrix, Dist the pixel centre's distance from the axis
+    (frame pixels). ``step``: the mirrors hold every ``step``-th frame pixel (pixel ``i`` is at ``i·step + 0.5``)."""
     k, size = len(mirrors), mirrors.shape[-1]
-    c = np.arange(size, dtype=np.float64) + 0.5
+    c = np.arange(size, dtype=np.float64) * step + 0.5
     th = np.radians(np.asarray(angles_deg, dtype=np.float64))
     du = ((c - centre[0])[None, None, :] * np.cos(th)[:, None, None]).astype(np.float32)
     dv = ((c - centre[1])[None, :, None] * np.sin(th)[:, None, None]).astype(np.float32)
