@@ -35,7 +35,7 @@ def test_rotated_then_back_rotated_is_upright(alpha):
 @pytest.mark.parametrize("alpha", [-60.0, 30.0, 75.0])
 def test_axis_is_vertical_and_aspect_kept(alpha):
     # a thin pen (4 × 68 px) back-rotated is a thin vertical bar through the middle of the frame
-    img = grasp_input(shape_events("pen", alpha, seed=3), alpha)
+    img = grasp_input(shape_events("pen", alpha, seed=3), alpha, scale="roi")
     cols = img.sum(axis=0)
     rows = img.sum(axis=1)
     on_cols = np.flatnonzero(cols > 0.05 * cols.max())
@@ -44,7 +44,7 @@ def test_axis_is_vertical_and_aspect_kept(alpha):
     assert on_rows.max() - on_rows.min() > 50  # tall
     assert abs(0.5 * (on_cols.max() + on_cols.min()) - 31.5) < 3  # centred
     # a round shape stays round: padding to a square keeps the aspect ratio
-    disk = grasp_input(shape_events("table_tennis_bat", alpha, seed=4), alpha)
+    disk = grasp_input(shape_events("table_tennis_bat", alpha, seed=4), alpha, scale="roi")
     c, r = np.flatnonzero(disk.sum(0) > 0.05 * disk.sum(0).max()), np.flatnonzero(disk.sum(1) > 0.05 * disk.sum(1).max())
     assert abs((c.max() - c.min()) - (r.max() - r.min())) <= 4
 
@@ -69,3 +69,21 @@ def test_checks_and_batch():
     b = grasp_inputs([ev, ev], [10.0, 10.0])
     assert b.shape == (2, 64, 64)
     np.testing.assert_array_equal(b[0], grasp_input(ev, 10.0))
+
+
+def test_sensor_scale_keeps_the_apparent_size():
+    # scale="sensor": 128 sensor pixels onto 64 cells, whatever the ROI; a pen 68 px long spans ~34 cells
+    small = grasp_input(shape_events("pen", 40.0, scale=0.6, seed=6), 40.0, scale="sensor")
+    big = grasp_input(shape_events("pen", 40.0, scale=1.0, seed=6), 40.0, scale="sensor")
+
+    def height(img):
+        rows = np.flatnonzero(img.sum(1) > 0.05 * img.sum(1).max())
+        return rows.max() - rows.min()
+
+    assert abs(height(big) - 34) <= 3
+    assert abs(height(small) - 0.6 * 34) <= 3
+    # scale="roi" normalises the size away
+    h_roi = [height(grasp_input(shape_events("pen", 40.0, scale=s, seed=6), 40.0, scale="roi")) for s in (0.6, 1.0)]
+    assert abs(h_roi[0] - h_roi[1]) <= 2
+    with pytest.raises(ValueError, match="scale"):
+        grasp_input(shape_events("pen", 0.0), 0.0, scale="fit")

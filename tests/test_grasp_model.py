@@ -199,3 +199,26 @@ def test_model_errors(tiny, tmp_path):
         load_model(out, classifier="svm")
     with pytest.raises(ValueError, match="shape"):
         load_model(out).predict(np.zeros((2, 32, 32), np.float32))
+
+
+def test_train_command_with_estimated_orientation(tmp_path, capsys):
+    """`dvsgrasp train` end to end on the paper's path: PRST+NDIST estimates, cache reused on the second run."""
+    from dvsgrasp.cli import main
+
+    root = write_tiny_benchmark(tmp_path / "bench", classes=("bottle", "pen", "spoon"), instances=2, windows=2)
+    assert main(["train", str(root), "--out", str(tmp_path / "m"), "--seed", "1", "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "trained 3 heads on 8 windows of 2 classes" in out
+    meta = json.loads((tmp_path / "m" / "metadata.json").read_text())
+    assert meta["input"]["orientation"] == "prst" and meta["training"]["seed"] == 1
+    caches = list((root / "cache").glob("grasp_inputs_*.npz"))
+    assert len(caches) == 1
+    with np.load(caches[0]) as z:
+        # the back-rotation used the estimates, which are close to (not equal to) the truth on clean outlines
+        err = np.abs((z["angle_deg"] - z["axis_deg"] + 90) % 180 - 90)
+        assert np.median(err) < 8 and np.any(err > 0)
+    stamp = caches[0].stat().st_mtime_ns
+    assert main(["train", str(root), "--out", str(tmp_path / "m2"), "--seed", "1", "--quiet"]) == 0
+    assert caches[0].stat().st_mtime_ns == stamp  # read, not rebuilt
+    assert (tmp_path / "m" / "weights.pt").read_bytes() == (tmp_path / "m2" / "weights.pt").read_bytes()
+    assert main(["train", str(tmp_path / "nowhere"), "--out", str(tmp_path / "m3")]) == 1

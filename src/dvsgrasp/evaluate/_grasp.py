@@ -155,7 +155,10 @@ def evaluate_grasp(
     meta = cnn.metadata
     orientation = meta.get("input", {}).get("orientation", "prst")
     if data is None:
-        data = load_grasp_data(dataset_dir, orientation=orientation, size=cnn.input_size, cache_dir=cache_dir, progress=progress)
+        data = load_grasp_data(
+            dataset_dir, orientation=orientation, size=cnn.input_size, cache_dir=cache_dir, progress=progress,
+            scale=meta.get("input", {}).get("scale", "sensor"), noise_filter=meta.get("input", {}).get("noise_filter", True),
+        )
     warnings: list[str] = []
     trained_on = meta.get("dataset", {}).get("manifest_sha256")
     if trained_on and trained_on != data.meta.get("manifest_sha256"):

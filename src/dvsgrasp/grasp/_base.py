@@ -52,6 +52,12 @@ class GraspModel:
         self.metadata = dict(metadata or {})
         self.input_size = int(input_size)
 
+    @property
+    def input_kwargs(self) -> dict[str, Any]:
+        """The :func:`~dvsgrasp.grasp.grasp_input` parameters this model was trained with (``size``, ``scale``, ``roi_fraction``)."""
+        inp = self.metadata.get("input", {})
+        return {"size": self.input_size, "scale": inp.get("scale", "sensor"), "roi_fraction": inp.get("roi_fraction", 0.98)}
+
     def predict(self, inputs: Any) -> np.ndarray:  # pragma: no cover - abstract
         """Scores ``(n, 3)`` float32 in [0, 1] for ``inputs`` of shape ``(n, 64, 64)`` (or one ``(64, 64)`` frame)."""
         raise NotImplementedError

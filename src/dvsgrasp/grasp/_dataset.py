@@ -164,6 +164,7 @@ def _build(
     window: int,
     size: int,
     noise_filter: bool,
+    scale: str,
     progress: bool,
 ) -> dict[str, np.ndarray]:
     from tqdm.auto import tqdm
@@ -189,7 +190,7 @@ def _build(
                 continue
             angle, reliable = angle_of(w, sensor, float(row["axis_deg"]))
             cols["reliable"].append(reliable)
-            cols["inputs"].append(grasp_input(w, angle, sensor_size=sensor, size=size).astype(np.float16))
+            cols["inputs"].append(grasp_input(w, angle, sensor_size=sensor, size=size, scale=scale).astype(np.float16))
             cols["classes"].append(row["class"])
             cols["instances"].append(int(row["instance"]))
             cols["poses"].append(str(row["pose"]))
@@ -220,6 +221,7 @@ def load_grasp_data(
     cache_dir: str | Path | None = None,
     progress: bool = True,
     noise_filter: bool = True,
+    scale: str = "sensor",
 ) -> GraspData:
     """Every window of the benchmark in ``dataset_dir`` as grasp inputs (built once, then read from the cache).
 
@@ -240,6 +242,8 @@ def load_grasp_data(
         Show a tqdm bar while building.
     noise_filter : bool
         Apply the background-activity filter first, as the pipeline does (default).
+    scale : {"roi", "sensor"}
+        :func:`grasp_input`'s ``scale``.
 
     Raises
     ------
@@ -251,7 +255,7 @@ def load_grasp_data(
     dataset_dir = Path(dataset_dir)
     rows = read_manifest(dataset_dir)
     digest = manifest_sha256(dataset_dir)
-    params = {"orientation": orientation, "window": int(window), "size": int(size), "roi_fraction": 0.98, "noise_filter": bool(noise_filter)}
+    params = {"orientation": orientation, "window": int(window), "size": int(size), "roi_fraction": 0.98, "noise_filter": bool(noise_filter), "scale": scale}
     key_src = json.dumps({"manifest": digest, "params": params, "code": _source_hash()}, sort_keys=True)
     key = hashlib.sha256(key_src.encode()).hexdigest()[:16]
     cache_dir = Path(cache_dir) if cache_dir is not None else dataset_dir / "cache"
@@ -264,13 +268,13 @@ def load_grasp_data(
         except (OSError, ValueError, KeyError):
             arrays = None  # a damaged cache is rebuilt
     if arrays is None:
-        arrays = _build(dataset_dir, rows, orientation, window, size, noise_filter, progress)
+        arrays = _build(dataset_dir, rows, orientation, window, size, noise_filter, scale, progress)
         cache_dir.mkdir(parents=True, exist_ok=True)
         tmp = cache.with_suffix(".tmp.npz")
         np.savez_compressed(tmp, **arrays)
         tmp.replace(cache)
     dataset_meta: dict[str, Any] = {}
-    info = dataset_dir / "dataset.json"
+    info = dataset_dir / "benchmark.json"  # the simulator's description of the build (seed, rotations...)
     if info.is_file():
         try:
             dataset_meta = json.loads(info.read_text())

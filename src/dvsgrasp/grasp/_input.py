@@ -9,8 +9,10 @@ rotating a pixel image (which would blur it twice and cut its corners):
 2. take the paper's spatial ROI in that rotated frame: on each side of the centroid (up, down, left,
    right) the box reaches to the 98 % quantile of the events on that side; the ≈2 % beyond are dropped
    (stray noise events);
-3. pad the box to a square centred on it ("padded": a long thin pen stays long and thin, a can stays
-   round — the aspect ratio is the strongest cue for power versus pinch);
+3. centre a square on the box: by default of the sensor's size (128 px onto 64 cells — the paper's
+   "down-sampled to 64 × 64"; the apparent size of the object is kept, and with it the strongest cue
+   for power versus pinch), or (``scale="roi"``) the box padded to a square ("padded": the aspect
+   ratio is kept, the size normalised away); events outside the square are dropped;
 4. bin into ``size × size`` cells with bilinear splatting (each event spreads over the four nearest
    cells, so the sub-pixel positions that rotation creates do not alias into moiré);
 5. scale so that the 99th percentile of the occupied cells is 1 and clip there (one hot pixel must not
@@ -59,6 +61,7 @@ def grasp_input(
     sensor_size: tuple[int, int] = (128, 128),
     size: int = INPUT_SIZE,
     roi_fraction: float = 0.98,
+    scale: str = "sensor",
 ) -> np.ndarray:
     """One window's back-rotated, square-padded ROI as a ``(size, size)`` float32 frame in [0, 1].
 
@@ -74,6 +77,11 @@ def grasp_input(
         Side of the output frame (64 as in the paper).
     roi_fraction : float
         Fraction of the events each side of the centroid that the ROI box keeps (0.98 as in the paper).
+    scale : {"sensor", "roi"}
+        ``"sensor"`` (default): a fixed scale, the sensor's larger side onto ``size`` cells (128 px → 64
+        cells, the paper's "down-sampled to 64 × 64"), centred on the ROI box — the object's apparent size,
+        a strong cue for power against pinch, is kept; ``"roi"``: the square-padded ROI box fills the frame
+        (apparent size normalised away).
 
     Returns
     -------
@@ -99,6 +107,8 @@ def grasp_input(
         raise ValueError(f"size must be at least 2, got {size}")
     if not 0.0 < roi_fraction <= 1.0:
         raise ValueError(f"roi_fraction must be in (0, 1], got {roi_fraction}")
+    if scale not in ("roi", "sensor"):
+        raise ValueError(f"scale must be 'roi' or 'sensor', got {scale!r}")
     frame = np.zeros((size, size), dtype=np.float32)
     if len(events) == 0:
         return frame
@@ -121,8 +131,12 @@ def grasp_input(
     x0, x1, y0, y1 = x0 - 0.5, x1 + 0.5, y0 - 0.5, y1 + 0.5
     keep = (xr >= x0) & (xr <= x1) & (yr >= y0) & (yr <= y1)
     xr, yr = xr[keep], yr[keep]
-    side = max(x1 - x0, y1 - y0)
+    side = max(x1 - x0, y1 - y0) if scale == "roi" else float(max(width, height))
     cx, cy = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
+    if scale == "sensor":  # the fixed square may be smaller than a long object's box: crop to it
+        half = 0.5 * side
+        keep = (np.abs(xr - cx) < half) & (np.abs(yr - cy) < half)
+        xr, yr = xr[keep], yr[keep]
 
     # Cell coordinates: integer k is the centre of cell k.
     u = (xr - (cx - 0.5 * side)) / side * size - 0.5
@@ -155,9 +169,10 @@ def grasp_inputs(
     sensor_size: tuple[int, int] = (128, 128),
     size: int = INPUT_SIZE,
     roi_fraction: float = 0.98,
+    scale: str = "sensor",
 ) -> np.ndarray:
     """:func:`grasp_input` for many windows: ``(n, size, size)`` float32."""
-    frames = [grasp_input(w, a, sensor_size, size, roi_fraction) for w, a in zip(windows, angles_deg, strict=True)]
+    frames = [grasp_input(w, a, sensor_size, size, roi_fraction, scale) for w, a in zip(windows, angles_deg, strict=True)]
     if not frames:
         return np.zeros((0, size, size), dtype=np.float32)
     return np.stack(frames)

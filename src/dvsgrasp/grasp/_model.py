@@ -25,10 +25,12 @@ from ._taxonomy import GRASPS
 __all__ = ["DEFAULT_ARCH", "build_network", "network_from_state", "onnx_graph", "export_onnx"]
 
 #: Channel widths of one head (c1, c2, c3) and its hidden dense width.
-DEFAULT_ARCH: Mapping[str, Any] = {"channels": (8, 16, 16), "hidden": 32, "dropout": 0.3, "size": 64}
+DEFAULT_ARCH: Mapping[str, Any] = {"channels": (8, 16, 32), "hidden": 32, "dropout": 0.3, "size": 64, "batchnorm": True}
 
 
-def build_network(channels: tuple[int, int, int] = (8, 16, 16), hidden: int = 32, dropout: float = 0.3, size: int = 64):
+def build_network(
+    channels: tuple[int, int, int] = (8, 16, 32), hidden: int = 32, dropout: float = 0.3, size: int = 64, batchnorm: bool = True
+):
     """A fresh (randomly initialised, torch-seeded) three-head grasp network.
 
     Parameters
@@ -41,6 +43,9 @@ def build_network(channels: tuple[int, int, int] = (8, 16, 16), hidden: int = 32
         Dropout before each head's output layer (training only).
     size : int
         Input side; must be divisible by 16.
+    batchnorm : bool
+        Batch normalisation after each convolution (per channel, so per head; folded into the
+        convolutions in the ONNX graph).
 
     Returns
     -------
@@ -62,27 +67,33 @@ def build_network(channels: tuple[int, int, int] = (8, 16, 16), hidden: int = 32
     c1, c2, c3 = (int(c) for c in channels)
     final = size // 16
 
+    from collections import OrderedDict
+
+    def block(i: int, cin: int, cout: int, k: int, stride: int, groups: int) -> list:
+        layers = [(f"conv{i}", nn.Conv2d(cin, cout, k, stride=stride, padding=k // 2, groups=groups))]
+        if batchnorm:
+            layers.append((f"bn{i}", nn.BatchNorm2d(cout)))
+        return layers + [(f"relu{i}", nn.ReLU()), (f"pool{i}", nn.MaxPool2d(2))]
+
     class GraspNet(nn.Module):
         def __init__(self) -> None:
             super().__init__()
             self.features = nn.Sequential(
-                nn.Conv2d(1, h * c1, 5, stride=2, padding=2),
-                nn.ReLU(),
-                nn.MaxPool2d(2),
-                nn.Conv2d(h * c1, h * c2, 3, padding=1, groups=h),
-                nn.ReLU(),
-                nn.MaxPool2d(2),
-                nn.Conv2d(h * c2, h * c3, 3, padding=1, groups=h),
-                nn.ReLU(),
-                nn.MaxPool2d(2),
+                OrderedDict(
+                    block(1, 1, h * c1, 5, 2, 1) + block(2, h * c1, h * c2, 3, 1, h) + block(3, h * c2, h * c3, 3, 1, h)
+                )
             )
             # Dense layers as grouped convolutions: a final×final kernel over the final×final map is a
             # dense layer per head; 1×1 grouped is the per-head output unit.
             self.classifier = nn.Sequential(
-                nn.Conv2d(h * c3, h * hidden, final, groups=h),
-                nn.ReLU(),
-                nn.Dropout(dropout),
-                nn.Conv2d(h * hidden, h, 1, groups=h),
+                OrderedDict(
+                    [
+                        ("fc", nn.Conv2d(h * c3, h * hidden, final, groups=h)),
+                        ("relu", nn.ReLU()),
+                        ("dropout", nn.Dropout(dropout)),
+                        ("out", nn.Conv2d(h * hidden, h, 1, groups=h)),
+                    ]
+                )
             )
 
         def forward(self, x: torch.Tensor) -> torch.Tensor:
@@ -96,7 +107,9 @@ def build_network(channels: tuple[int, int, int] = (8, 16, 16), hidden: int = 32
 
 def network_from_state(state: Mapping[str, Any], arch: Mapping[str, Any]):
     """Rebuild a network from ``arch`` (as in :data:`DEFAULT_ARCH`) and load ``state`` (a ``state_dict``)."""
-    net = build_network(tuple(arch["channels"]), int(arch["hidden"]), float(arch["dropout"]), int(arch["size"]))
+    net = build_network(
+        tuple(arch["channels"]), int(arch["hidden"]), float(arch["dropout"]), int(arch["size"]), bool(arch.get("batchnorm", False))
+    )
     net.load_state_dict(state)
     net.eval()
     return net
@@ -123,16 +136,21 @@ def onnx_graph(state: Mapping[str, Any], size: int = 64, opset: int = 17):
     h = len(GRASPS)
     inits = []
     nodes = []
-    convs = [  # (state prefix, stride, pad, group, relu, pool)
-        ("features.0", 2, 2, 1, True, True),
-        ("features.3", 1, 1, h, True, True),
-        ("features.6", 1, 1, h, True, True),
-        ("classifier.0", 1, 0, h, True, False),
-        ("classifier.3", 1, 0, h, False, False),
+    convs = [  # (state prefix, batch-norm prefix, stride, pad, group, relu, pool)
+        ("features.conv1", "features.bn1", 2, 2, 1, True, True),
+        ("features.conv2", "features.bn2", 1, 1, h, True, True),
+        ("features.conv3", "features.bn3", 1, 1, h, True, True),
+        ("classifier.fc", None, 1, 0, h, True, False),
+        ("classifier.out", None, 1, 0, h, False, False),
     ]
     x = "input"
-    for i, (key, stride, pad, group, relu, pool) in enumerate(convs):
+    for i, (key, bn, stride, pad, group, relu, pool) in enumerate(convs):
         w, b = arr(f"{key}.weight"), arr(f"{key}.bias")
+        if bn is not None and f"{bn}.running_mean" in state:
+            # fold the (eval-mode) batch norm into the convolution: y = γ (conv − μ) / √(σ² + ε) + β
+            g = arr(f"{bn}.weight") / np.sqrt(arr(f"{bn}.running_var") + 1e-5)
+            w = (w.astype(np.float64) * g[:, None, None, None]).astype(np.float32)
+            b = ((b.astype(np.float64) - arr(f"{bn}.running_mean")) * g + arr(f"{bn}.bias")).astype(np.float32)
         inits += [numpy_helper.from_array(w, f"{key}.weight"), numpy_helper.from_array(b, f"{key}.bias")]
         y = f"conv{i}"
         nodes.append(

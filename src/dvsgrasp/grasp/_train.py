@@ -6,8 +6,11 @@ number, both poses); the unseen column is fork, pan, comb, table_tennis_bat and 
 protocols check generalisation beyond the simulator's own shapes: ``"pose"`` (train on the front pose,
 test on the back) and ``"few"`` (train on one instance per class, test on all the others).
 
-Each head is trained one-versus-all with a class-balanced binary cross-entropy (``pos_weight`` =
-negatives / positives of that head), so 0.5 is each head's natural threshold. Augmentation: mirror
+Each head is trained one-versus-all with the plain binary cross-entropy, so its probability estimates
+P(grasp applicable | window) under the training classes' prior (tripod suits 11 of the 15 seen
+classes, power 8, pinch 7). That is what the paper's decision wants: the arg-max of calibrated
+per-head probabilities is the grasp most likely to be among the assigned ones, and 0.5 is each head's
+accuracy-maximising threshold. (``balanced=True`` weights positives by negatives / positives instead.) Augmentation: mirror
 left-right and up-down (the grasp of a mirrored object is the same one; the estimated axis is an
 axis, so up and down are interchangeable) and a small random rotation (the orientation estimate is
 off by a few degrees at run time).
@@ -43,8 +46,11 @@ DEFAULT_TRAINING: Mapping[str, Any] = {
     "sample_budget": 160_000,  # windows drawn in total (epochs = budget / training windows, 2..40)
     "min_epochs": 2,
     "max_epochs": 40,
-    "jitter_deg": 6.0,
+    "jitter_deg": 5.0,
+    "scale_jitter": 0.06,
+    "shift": 0.05,
     "flip": True,
+    "balanced": False,  # True: pos_weight = negatives / positives per head
     "knn_reference_per_class": 120,
     "knn_k": 2,
 }
@@ -90,24 +96,32 @@ def split_windows(data: GraspData, protocol: str = "instance") -> dict[str, np.n
     return {"train": train, "test_seen": test, "test_unseen": unseen}
 
 
-def _augment(x, rng_t, jitter_deg: float, flip: bool):
-    """Random mirror (left-right, up-down) and rotation by up to ±jitter_deg of a (b, 1, s, s) batch."""
+def _augment(x, rng_t, jitter_deg: float, flip: bool, scale_jitter: float = 0.0, shift: float = 0.0):
+    """Random mirror (left-right, up-down), rotation by up to ±jitter_deg, zoom by up to ±scale_jitter and
+    shift by up to ±shift (fraction of the frame's half-side) of a (b, 1, s, s) batch."""
     import torch
     import torch.nn.functional as F
 
     b = x.shape[0]
-    ang = (torch.rand(b, generator=rng_t) * 2 - 1) * math.radians(jitter_deg)
+
+    def uniform(lim: float):
+        return (torch.rand(b, generator=rng_t) * 2 - 1) * lim
+
+    ang = uniform(math.radians(jitter_deg))
+    zoom = 1.0 + uniform(scale_jitter)
     sx = torch.ones(b)
     sy = torch.ones(b)
     if flip:
         sx = torch.where(torch.rand(b, generator=rng_t) < 0.5, -1.0, 1.0)
         sy = torch.where(torch.rand(b, generator=rng_t) < 0.5, -1.0, 1.0)
-    cos, sin = torch.cos(ang), torch.sin(ang)
+    cos, sin = torch.cos(ang) * zoom, torch.sin(ang) * zoom
     theta = torch.zeros(b, 2, 3)
     theta[:, 0, 0] = cos * sx
     theta[:, 0, 1] = -sin * sy
     theta[:, 1, 0] = sin * sx
     theta[:, 1, 1] = cos * sy
+    theta[:, 0, 2] = uniform(2 * shift)
+    theta[:, 1, 2] = uniform(2 * shift)
     grid = F.affine_grid(theta, list(x.shape), align_corners=False)
     return F.grid_sample(x, grid, mode="bilinear", padding_mode="zeros", align_corners=False)
 
@@ -138,11 +152,14 @@ def train_network(
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
     gen = torch.Generator().manual_seed(seed)
-    net = build_network(tuple(arch["channels"]), int(arch["hidden"]), float(arch["dropout"]), int(arch["size"]))
+    net = build_network(
+        tuple(arch["channels"]), int(arch["hidden"]), float(arch["dropout"]), int(arch["size"]), bool(arch.get("batchnorm", False))
+    )
     pos = y_all.sum(0)
     neg = n - pos
     # A head whose targets are all one value still trains (weight 1) — it just learns the constant.
-    pos_weight = torch.tensor(np.where(pos > 0, neg / np.maximum(pos, 1), 1.0), dtype=torch.float32)
+    weights = np.where(pos > 0, neg / np.maximum(pos, 1), 1.0) if p["balanced"] else np.ones(len(GRASPS))
+    pos_weight = torch.tensor(weights, dtype=torch.float32)
     bs = int(p["batch_size"])
     epochs = int(np.clip(math.ceil(p["sample_budget"] / n), p["min_epochs"], p["max_epochs"]))
     steps_per_epoch = math.ceil(n / bs)
@@ -161,7 +178,7 @@ def train_network(
         run = 0.0
         for s in range(steps_per_epoch):
             idx = order[s * bs : (s + 1) * bs]
-            xb = _augment(x_t[idx], gen, float(p["jitter_deg"]), bool(p["flip"]))
+            xb = _augment(x_t[idx], gen, float(p["jitter_deg"]), bool(p["flip"]), float(p["scale_jitter"]), float(p["shift"]))
             loss = loss_fn(net(xb), y_t[idx])
             opt.zero_grad(set_to_none=True)
             loss.backward()
@@ -247,6 +264,7 @@ def train_model(
     cache_dir: str | Path | None = None,
     progress: bool = True,
     data: GraspData | None = None,
+    scale: str = "sensor",
 ) -> dict[str, Any]:
     """Train on a benchmark's seen training split and write a model directory; returns its metadata.
 
@@ -260,7 +278,7 @@ def train_model(
     p = {**DEFAULT_TRAINING, **(params or {})}
     a = {**DEFAULT_ARCH, **(arch or {})}
     if data is None:
-        data = load_grasp_data(dataset_dir, orientation=orientation, size=int(a["size"]), cache_dir=cache_dir, progress=progress)
+        data = load_grasp_data(dataset_dir, orientation=orientation, size=int(a["size"]), cache_dir=cache_dir, progress=progress, scale=scale)
     t_inputs = time.perf_counter() - t_start
     masks = split_windows(data, protocol)
     train = data.subset(masks["train"])
@@ -280,7 +298,7 @@ def train_model(
         "package_version": __version__,
         "grasps": list(GRASPS),
         "thresholds": {g: 0.5 for g in GRASPS},
-        "input": {"size": int(a["size"]), "roi_fraction": 0.98, "window": int(data.meta.get("window", 2000)), "orientation": orientation, "polarity": "ignored"},
+        "input": {"size": int(a["size"]), "roi_fraction": 0.98, "window": int(data.meta.get("window", 2000)), "orientation": orientation, "polarity": "ignored", "scale": str(data.meta.get("scale", scale)), "noise_filter": bool(data.meta.get("noise_filter", True))},
         "arch": {k: (list(v) if isinstance(v, tuple) else v) for k, v in a.items()},
         "training": {
             "seed": int(seed),
