@@ -64,11 +64,11 @@ def cmd_orient(args: argparse.Namespace) -> int:
     if args.window < 1:
         raise DvsGraspError(f"--window must be >= 1, got {args.window}")
     for path in args.files:
-        if not args.json:
-            print(f"{path}:")
-        for rec, res in orient_file(
+        for i, (rec, res) in enumerate(orient_file(
             path, args.window, args.method, args.noise_filter, not args.no_refine, args.partial, args.format
-        ):
+        )):
+            if i == 0 and not args.json:
+                print(f"{path}:")
             ev = rec.events
             k = rec.meta.get("window", 0)
             t0, t1 = int(ev["t"][0]), int(ev["t"][-1])
