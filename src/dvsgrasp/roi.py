@@ -28,6 +28,7 @@ frame pixel; pixel ``(u, v)`` covers ``[u, u+1) × [v, v+1)``. A sensor point ``
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -128,6 +129,11 @@ def roi_box(x: np.ndarray, y: np.ndarray, fraction: float = DEFAULT_ROI_FRACTION
     return (x0, y0, x1, y1), (cx, cy)
 
 
+@lru_cache(maxsize=8)
+def _centres(size: int) -> np.ndarray:
+    return np.arange(size, dtype=np.float64) + 0.5
+
+
 def roi_frame(
     events: Any,
     size: int = DEFAULT_ROI_SIZE,
@@ -169,8 +175,8 @@ def roi_frame(
         raise ValueError(f"size must be >= 2, got {size}")
     if not 0.0 < fraction <= 1.0:
         raise ValueError(f"fraction must be in (0, 1], got {fraction}")
-    x = ev["x"].astype(np.int64)
-    y = ev["y"].astype(np.int64)
+    x = ev["x"]
+    y = ev["y"]
     (x0, y0, x1, y1), centroid = roi_box(x, y, fraction)
     inside = (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)
     xi, yi = x[inside], y[inside]
@@ -185,12 +191,14 @@ def roi_frame(
     image = np.zeros((size, size), dtype=np.float32)
     if sx >= 1.0 and sy >= 1.0:
         # up-sampling: every frame pixel takes the sensor pixel under its centre
-        cols = np.floor(ox + (np.arange(size) + 0.5) / sx).astype(np.int64) - x0
-        rows = np.floor(oy + (np.arange(size) + 0.5) / sy).astype(np.int64) - y0
-        local = np.zeros((bh + 2, bw + 2), dtype=np.float32)  # one spare row/column each side for the padding
-        local[yi - y0 + 1, xi - x0 + 1] = 1.0
-        rows = np.clip(rows + 1, 0, bh + 1)  # the padding reads the empty spare rows and columns
-        cols = np.clip(cols + 1, 0, bw + 1)
+        centres = _centres(size)
+        # +1: one spare (empty) row/column on each side of the box, read by the padding
+        cols = np.floor(ox + centres / sx).astype(np.intp) - (x0 - 1)
+        rows = np.floor(oy + centres / sy).astype(np.intp) - (y0 - 1)
+        local = np.zeros((bh + 2, bw + 2), dtype=np.float32)
+        local[yi - (y0 - 1), xi - (x0 - 1)] = 1.0
+        np.clip(rows, 0, bh + 1, out=rows)
+        np.clip(cols, 0, bw + 1, out=cols)
         image = local[rows[:, None], cols[None, :]]
     else:
         # down-sampling: every event lands in the frame pixel containing its pixel centre

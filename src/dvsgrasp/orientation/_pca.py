@@ -21,11 +21,14 @@ def pca_axis(x: np.ndarray, y: np.ndarray) -> tuple[float, np.ndarray, tuple[flo
     n = len(x)
     if n < 2:
         return float("nan"), np.full(2, np.nan), (float("nan"), float("nan"))
-    xf = x.astype(np.float64)
-    yf = y.astype(np.float64)
-    mx, my = xf.mean(), yf.mean()
-    dx, dy = xf - mx, yf - my
-    sxx, syy, sxy = float(dx @ dx) / n, float(dy @ dy) / n, float(dx @ dy) / n
+    p = np.empty((2, n))
+    p[0] = x
+    p[1] = y
+    m = p.sum(axis=1) / n
+    p -= m[:, None]  # centred first: no cancellation in the second moments
+    c = (p @ p.T) / n
+    mx, my = float(m[0]), float(m[1])
+    sxx, syy, sxy = float(c[0, 0]), float(c[1, 1]), float(c[0, 1])
     # closed form of the 2 × 2 symmetric eigenproblem
     half_tr = 0.5 * (sxx + syy)
     disc = np.hypot(0.5 * (sxx - syy), sxy)
