@@ -84,3 +84,15 @@ def test_orient_command_prints_one_json_line_per_window(tiny_benchmark, capsys):
     assert main(["orient", path, "--method", "pca", "--window", "3000"]) == 0
     out = capsys.readouterr().out
     assert out.count("window") == 2 and "angle" in out
+
+
+def test_orient_command_with_time_windows(tiny_benchmark, capsys):
+    path = str(tiny_benchmark / "wallet" / "wallet_r-60.aedat")  # 6000 events, 10 µs apart: 60 ms
+    assert main(["orient", path, "--json", "--duration", "20000", "--noise-filter", "0"]) == 0
+    lines = [json.loads(s) for s in capsys.readouterr().out.splitlines()]
+    assert [d["window"] for d in lines] == [0, 1]  # the last window ends after the last event: partial
+    assert main(["orient", path, "--json", "--duration", "20000", "--noise-filter", "0", "--partial"]) == 0
+    lines = [json.loads(s) for s in capsys.readouterr().out.splitlines()]
+    assert [d["window"] for d in lines] == [0, 1, 2] and all(d["n_events"] == 2000 for d in lines)
+    assert all(abs(d["angle_deg"] + 60.0) < 5.0 for d in lines)
+    assert main(["orient", path, "--duration", "0"]) == 1

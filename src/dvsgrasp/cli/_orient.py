@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from dataclasses import replace
 from typing import Any, Iterator
 
 from ..errors import DvsGraspError
@@ -22,6 +23,8 @@ def register(sub: Any) -> None:
     )
     p.add_argument("files", nargs="+", metavar="FILE", help="event files")
     p.add_argument("--window", type=int, default=2000, metavar="N", help="events per window (default 2000)")
+    p.add_argument("--duration", type=int, metavar="US",
+                   help="time windows of this many µs instead of N-event windows (empty windows are skipped)")
     p.add_argument("--method", choices=("prst", "pca"), default="prst", help="estimator (default prst)")
     p.add_argument("--json", action="store_true", help="one JSON object per window")
     p.add_argument(
@@ -46,15 +49,29 @@ def orient_file(
     refine: bool = True,
     partial: bool = False,
     format: str | None = None,
+    duration_us: int | None = None,
 ) -> Iterator[tuple[Any, Any]]:
     """``(window Recording, OrientationResult)`` for every window of a file, the noise filter's memory
-    spanning windows (as in the pipeline)."""
+    spanning windows (as in the pipeline). Windows of ``n_events`` events, or of ``duration_us`` µs when given
+    (empty time windows are skipped; ``meta["window"]`` keeps each window's index)."""
     from ..io import iter_windows
     from ..orientation import estimate_orientation
     from ..windows import BackgroundActivityFilter
 
     ba = None
-    for rec in iter_windows(path, n_events, format, partial=partial):
+    if duration_us is not None:
+        from ..io import read_events
+        from ..windows import time_windows
+
+        whole = read_events(path, format)
+        source = (
+            replace(whole, events=w, meta={**whole.meta, "window": k})
+            for k, w in time_windows(whole, duration_us, partial=partial)
+            if len(w)
+        )
+    else:
+        source = iter_windows(path, n_events, format, partial=partial)
+    for rec in source:
         if ba is None and noise_dt_us > 0:
             ba = BackgroundActivityFilter(rec.sensor_size, noise_dt_us)
         yield rec, estimate_orientation(rec, method=method, noise_filter=ba if ba is not None else None, refine=refine)
@@ -63,9 +80,12 @@ def orient_file(
 def cmd_orient(args: argparse.Namespace) -> int:
     if args.window < 1:
         raise DvsGraspError(f"--window must be >= 1, got {args.window}")
+    if args.duration is not None and args.duration < 1:
+        raise DvsGraspError(f"--duration must be >= 1 µs, got {args.duration}")
     for path in args.files:
         for i, (rec, res) in enumerate(orient_file(
-            path, args.window, args.method, args.noise_filter, not args.no_refine, args.partial, args.format
+            path, args.window, args.method, args.noise_filter, not args.no_refine, args.partial, args.format,
+            args.duration,
         )):
             if i == 0 and not args.json:
                 print(f"{path}:")
