@@ -37,8 +37,6 @@ def straightforward_prst(events: np.ndarray, min_symmetry: float = 0.9) -> float
     cand = local_maxima(sym)
     if len(cand) == 0:
         cand = np.array([int(np.argmax(sym))])
-    lo, hi = sym.min(), sym.max()
-    cand = cand[(sym[cand] - lo) >= min_symmetry * (hi - lo)]
     centre = (round(2 * centroid[0]) / 2, round(2 * centroid[1]) / 2)
     mirrors, scores = [], []
     for k in cand:
@@ -56,5 +54,7 @@ def straightforward_prst(events: np.ndarray, min_symmetry: float = 0.9) -> float
     ok = np.array(scores) >= DEFAULT_EDGE_THRESHOLD
     wd = weighted_distances(np.array(mirrors, dtype=np.float32), axes[cand], centre)
     pool = ok if ok.any() else np.ones_like(ok)
+    lo, hi = sym.min(), sym[cand][pool].max()
+    pool &= (sym[cand] - lo) >= min_symmetry * (hi - lo)
     j = int(np.argmin(np.where(pool, wd, np.inf)))
     return wrap_angle(axes[cand[j]] + 5.0 * refine_peak(sym, int(cand[j])))
