@@ -12,8 +12,10 @@ classes, power 8, pinch 7). That is what the paper's decision wants: the arg-max
 per-head probabilities is the grasp most likely to be among the assigned ones, and 0.5 is each head's
 accuracy-maximising threshold. (``balanced=True`` weights positives by negatives / positives instead.) Augmentation: mirror
 left-right and up-down (the grasp of a mirrored object is the same one; the estimated axis is an
-axis, so up and down are interchangeable) and a small random rotation (the orientation estimate is
-off by a few degrees at run time).
+axis, so up and down are interchangeable), a small random rotation (the orientation estimate is
+off by a few degrees at run time), a small zoom and shift (distance and aim of the approach) and a
+stretch across the axis (an unseen instance has other proportions: with only two training instances
+per class this is what keeps a held-out phone from looking like nothing the heads know).
 """
 
 from __future__ import annotations
@@ -47,7 +49,8 @@ DEFAULT_TRAINING: Mapping[str, Any] = {
     "min_epochs": 2,
     "max_epochs": 40,
     "jitter_deg": 5.0,
-    "scale_jitter": 0.06,
+    "scale_jitter": 0.1,
+    "aspect_jitter": 0.12,
     "shift": 0.05,
     "flip": True,
     "balanced": False,  # True: pos_weight = negatives / positives per head
@@ -96,9 +99,10 @@ def split_windows(data: GraspData, protocol: str = "instance") -> dict[str, np.n
     return {"train": train, "test_seen": test, "test_unseen": unseen}
 
 
-def _augment(x, rng_t, jitter_deg: float, flip: bool, scale_jitter: float = 0.0, shift: float = 0.0):
-    """Random mirror (left-right, up-down), rotation by up to ±jitter_deg, zoom by up to ±scale_jitter and
-    shift by up to ±shift (fraction of the frame's half-side) of a (b, 1, s, s) batch."""
+def _augment(x, rng_t, jitter_deg: float, flip: bool, scale_jitter: float = 0.0, shift: float = 0.0, aspect_jitter: float = 0.0):
+    """Random mirror (left-right, up-down), rotation by up to ±jitter_deg, zoom by up to ±scale_jitter,
+    stretch across the axis by up to ±aspect_jitter (other proportions of an instance) and shift by up to
+    ±shift (fraction of the frame's half-side) of a (b, 1, s, s) batch."""
     import torch
     import torch.nn.functional as F
 
@@ -109,11 +113,11 @@ def _augment(x, rng_t, jitter_deg: float, flip: bool, scale_jitter: float = 0.0,
 
     ang = uniform(math.radians(jitter_deg))
     zoom = 1.0 + uniform(scale_jitter)
-    sx = torch.ones(b)
+    sx = 1.0 + uniform(aspect_jitter)  # widths change, the length along the axis stays
     sy = torch.ones(b)
     if flip:
-        sx = torch.where(torch.rand(b, generator=rng_t) < 0.5, -1.0, 1.0)
-        sy = torch.where(torch.rand(b, generator=rng_t) < 0.5, -1.0, 1.0)
+        sx = sx * torch.where(torch.rand(b, generator=rng_t) < 0.5, -1.0, 1.0)
+        sy = sy * torch.where(torch.rand(b, generator=rng_t) < 0.5, -1.0, 1.0)
     cos, sin = torch.cos(ang) * zoom, torch.sin(ang) * zoom
     theta = torch.zeros(b, 2, 3)
     theta[:, 0, 0] = cos * sx
@@ -178,7 +182,7 @@ def train_network(
         run = 0.0
         for s in range(steps_per_epoch):
             idx = order[s * bs : (s + 1) * bs]
-            xb = _augment(x_t[idx], gen, float(p["jitter_deg"]), bool(p["flip"]), float(p["scale_jitter"]), float(p["shift"]))
+            xb = _augment(x_t[idx], gen, float(p["jitter_deg"]), bool(p["flip"]), float(p["scale_jitter"]), float(p["shift"]), float(p["aspect_jitter"]))
             loss = loss_fn(net(xb), y_t[idx])
             opt.zero_grad(set_to_none=True)
             loss.backward()
