@@ -58,3 +58,15 @@ def test_other_benchmark_is_flagged(evaluated, tmp_path):
     other = write_tiny_benchmark(tmp_path / "b", classes=("bottle", "pen", "mobile_phone", "spoon", "pan"), instances=3, windows=3)
     res = evaluate_grasp(other, tmp_path / "r", model_dir=model, ks=(2,), progress=False)
     assert res["warnings"] and "another benchmark" in res["warnings"][0]
+
+
+def test_evaluate_command_table_iii(evaluated, tmp_path, capsys):
+    from dvsgrasp.cli import main
+
+    root, model, _, _ = evaluated
+    report = tmp_path / "rep"
+    assert main(["evaluate", str(root), "--tables", "iii", "--model", str(model), "--report", str(report), "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    assert "Table III (paper's rule): CNN3 seen" in out
+    assert (report / "index.html").is_file() and (report / "table_iii.csv").is_file()
+    assert "Table III" in (report / "index.html").read_text()
