@@ -302,7 +302,7 @@ def train_model(
         "package_version": __version__,
         "grasps": list(GRASPS),
         "thresholds": {g: 0.5 for g in GRASPS},
-        "input": {"size": int(a["size"]), "roi_fraction": 0.98, "window": int(data.meta.get("window", 2000)), "orientation": orientation, "polarity": "ignored", "scale": str(data.meta.get("scale", scale)), "noise_filter": bool(data.meta.get("noise_filter", True))},
+        "input": {"size": int(a["size"]), "roi_fraction": 0.98, "window": int(data.meta.get("window", 2000)), "orientation": str(data.meta.get("orientation", orientation)), "polarity": "ignored", "scale": str(data.meta.get("scale", scale)), "noise_filter": bool(data.meta.get("noise_filter", True))},
         "arch": {k: (list(v) if isinstance(v, tuple) else v) for k, v in a.items()},
         "training": {
             "seed": int(seed),
@@ -327,7 +327,7 @@ def train_model(
             "unseen_classes": list(UNSEEN_CLASSES),
             "train_instances": instances(masks["train"]),
             "test_seen_instances": instances(masks["test_seen"]),
-            "train_poses": sorted({str(p) for p in train.poses}),
+            "train_poses": sorted({str(pose) for pose in train.poses}),
             "n_train": int(masks["train"].sum()),
             "n_test_seen": int(masks["test_seen"].sum()),
             "n_test_unseen": int(masks["test_unseen"].sum()),
