@@ -106,7 +106,8 @@ def _stage_times(ws: BenchWindows, model: Any, repeat: int, reference: bool) -> 
     used = [ba(w) for w in ws.raw]
     angles = [estimate_orientation(w, size, noise_filter=None).angle_deg for w in used]
     angles = [a if np.isfinite(a) else 0.0 for a in angles]
-    inputs = [grasp_input(w, a, sensor_size=size)[None] for w, a in zip(used, angles)]
+    kw = dict(getattr(model, "input_kwargs", {}))
+    inputs = [grasp_input(w, a, sensor_size=size, **kw)[None] for w, a in zip(used, angles)]
     ba_t = BackgroundActivityFilter(size)
     pipe = Pipeline(size, PipelineConfig(), model=model)
     # the pipeline drops events older than those it has seen: shift each window after the last
@@ -121,7 +122,7 @@ def _stage_times(ws: BenchWindows, model: Any, repeat: int, reference: bool) -> 
     times = {
         "ba_filter": _time(ba_t.mask, ws.raw, repeat),
         "orientation": _time(lambda w: estimate_orientation(w, size, noise_filter=None), used, repeat),
-        "grasp_input": _time(lambda i: grasp_input(used[i], angles[i], sensor_size=size), range(len(used)), repeat),
+        "grasp_input": _time(lambda i: grasp_input(used[i], angles[i], sensor_size=size, **kw), range(len(used)), repeat),
         "grasp_model": _time(model.predict, inputs, repeat),
         "total": _time(feed, ws.raw, repeat),
     }

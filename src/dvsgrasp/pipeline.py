@@ -259,6 +259,8 @@ class Pipeline:
 
             model = load_model()
         self.model = model
+        # the grasp input must be built as the model's training inputs were (size, scale, ROI fraction)
+        self._input_kwargs = dict(getattr(model, "input_kwargs", {}))
         self.hand = hand
         self.fuser = Fuser(self.config)
         self.stats = StreamStats()
@@ -291,7 +293,7 @@ class Pipeline:
         confidence = 0.0
         angle = float(orient.angle_deg) if orient.reliable else None
         if orient.reliable:
-            x = grasp_input(used, orient.angle_deg, sensor_size=self.sensor_size)
+            x = grasp_input(used, orient.angle_deg, sensor_size=self.sensor_size, **self._input_kwargs)
             probs = np.asarray(self.model.predict(x[None]), dtype=float)[0]
             scores = {g: round(float(p), 6) for g, p in zip(GRASPS, probs)}
             best = int(np.argmax(probs))

@@ -1,0 +1,106 @@
+"""`dvsgrasp run` / `demo`: the JSON schema, the shipped model end to end, and bad input without tracebacks."""
+
+import json
+import socket
+
+import numpy as np
+import pytest
+
+from dvsgrasp.cli import main
+from dvsgrasp.io import write_events
+from dvsgrasp.simulate import simulate_recording
+
+WINDOW_KEYS = {"file", "window", "t_start_us", "t_end_us", "n_events", "angle_deg", "grasp", "scores", "reliable"}
+
+
+@pytest.fixture(scope="module")
+def pen_file(tmp_path_factory):
+    rec = simulate_recording("pen", 1, "front", 30.0, seed=5, min_events=12_000)
+    path = tmp_path_factory.mktemp("run") / "pen_30.aedat"
+    write_events(path, rec)
+    return path, float(rec.meta["axis_deg"])
+
+
+def test_run_json_follows_the_schema_and_finds_the_pen(pen_file, capsys):
+    path, truth = pen_file
+    assert main(["run", str(path), "--json"]) == 0
+    lines = [json.loads(s) for s in capsys.readouterr().out.splitlines()]
+    windows, final = lines[:-1], lines[-1]
+    assert len(windows) >= 5
+    for k, w in enumerate(windows):
+        assert WINDOW_KEYS <= set(w) and w["window"] == k and w["n_events"] == 2000
+        assert w["t_start_us"] <= w["t_end_us"]
+        if w["reliable"]:
+            assert set(w["scores"]) == {"power", "pinch", "tripod"}
+            assert all(0.0 <= p <= 1.0 for p in w["scores"].values())
+            assert -90 <= w["angle_deg"] < 90
+        if w["grasp"] is not None:
+            assert w["grasp"] == max(w["scores"], key=w["scores"].get)
+    d = final["decision"]
+    assert final["file"] == str(path)
+    assert d["issued"], d["reason"]
+    assert d["grasp"] == "pinch"  # a pen: Table I assigns pinch only
+    assert abs((d["angle_deg"] - truth + 90) % 180 - 90) <= 10
+    s = final["stats"]
+    assert s["received"] == s["used"] + s["dropped_noise"] + s["dropped_invalid"] + s["pending"]
+
+
+def test_chunking_and_classifier_options(pen_file, capsys):
+    path, _ = pen_file
+    assert main(["run", str(path), "--json", "--classifier", "knn", "--orientation", "pca", "--window", "1000"]) == 0
+    lines = [json.loads(s) for s in capsys.readouterr().out.splitlines()]
+    assert all(w["n_events"] == 1000 for w in lines[:-1])
+
+
+def test_run_sends_the_command_over_udp(pen_file, capsys):
+    path, _ = pen_file
+    rx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    rx.bind(("127.0.0.1", 0))
+    rx.settimeout(5)
+    assert main(["run", str(path), "--udp", f"127.0.0.1:{rx.getsockname()[1]}"]) == 0
+    msgs = [json.loads(rx.recv(4096)) for _ in range(2)]
+    rx.close()
+    assert [m["type"] for m in msgs] == ["rotate_wrist", "set_grasp"]
+    assert msgs[1]["grasp"] == "pinch"
+    assert "rotate wrist" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("args, message", [
+    (["run", "{bad}"], "unknown event format"),
+    (["run", "{missing}"], "no such file"),
+    (["run", "{pen}", "--udp", "nohost:notaport"], "UDP address"),
+    (["run", "{pen}", "--model", "{empty_dir}"], ""),
+])
+def test_bad_input_is_one_line_and_a_nonzero_exit(args, message, pen_file, tmp_path, capsys):
+    bad = tmp_path / "bad.xyz"
+    bad.write_bytes(b"\x00\x01garbage" * 10)
+    empty = tmp_path / "model"
+    empty.mkdir()
+    subst = {"{bad}": str(bad), "{missing}": str(tmp_path / "nope.aedat"), "{pen}": str(pen_file[0]),
+             "{empty_dir}": str(empty)}
+    assert main([subst.get(a, a) for a in args]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("dvsgrasp: error:") and message in err[0]
+
+
+def test_a_file_going_back_in_time_is_refused_with_the_event_named(pen_file, tmp_path, capsys):
+    """Files promise sorted events, so a reader refuses one that breaks it; a live stream is different: the
+    pipeline drops (and counts) stale events there (tests/test_pipeline_stream.py)."""
+    from dvsgrasp.io import read_events
+
+    ev = read_events(pen_file[0]).events.copy()
+    ev["t"][3000:3100] -= 50_000
+    path = tmp_path / "back.npz"
+    np.savez(path, t=ev["t"], x=ev["x"], y=ev["y"], p=ev["p"], width=128, height=128)
+    assert main(["run", str(path), "--json"]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("dvsgrasp: error:") and "backwards at event 3000" in err and err.count("\n") == 1
+
+
+def test_demo_runs_and_writes_its_report(tmp_path, capsys):
+    out = tmp_path / "demo"
+    assert main(["demo", "--out", str(out), "--real", str(tmp_path / "none")]) == 0
+    text = capsys.readouterr().out
+    assert "report:" in text and (out / "index.html").is_file()
+    assert len(list(out.glob("*.png"))) == 5
+    assert "hand <- rotate_wrist" in text
