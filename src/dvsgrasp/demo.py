@@ -106,7 +106,7 @@ def _figure(f: DemoFile, window_events: np.ndarray, sensor_size: tuple[int, int]
                     lw=1.6, label=label)
         x0, y0, x1, y1 = res.roi.box
         ax.add_patch(plt.Rectangle((x0 - 0.5, y0 - 0.5), x1 - x0 + 1, y1 - y0 + 1, fill=False, ec="0.5", lw=0.8))
-        ax.legend(loc="upper right", fontsize=8)
+        ax.legend(loc="lower left", fontsize=8, framealpha=0.85)
     ax.set_xlim(-0.5, sensor_size[0] - 0.5)
     ax.set_ylim(-0.5, sensor_size[1] - 0.5)
     ax.set_title("one 2000-event window (ON red, OFF blue)\nestimated grasp axis, 98 % ROI box", fontsize=9)

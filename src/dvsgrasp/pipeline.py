@@ -83,9 +83,9 @@ class PipelineConfig:
     min_window_score: float = 0.5
     fuse_windows: int = 5
     min_windows: int = 3
-    min_confidence: float = 0.8
-    min_agreement: float = 0.8
-    max_spread_deg: float = 10.0
+    min_confidence: float = 0.9
+    min_agreement: float = 0.6
+    max_spread_deg: float = 5.0
 
     def __post_init__(self) -> None:
         if self.n_events < 10:
