@@ -24,6 +24,7 @@ __all__ = [
     "as_events",
     "empty_events",
     "make_events",
+    "events_from_columns",
     "validate_events",
     "summarize",
 ]
@@ -157,11 +158,26 @@ def _columns_from_mapping(obj: Any, names: Sequence[str]) -> dict[str, np.ndarra
     return cols
 
 
-def _as_int_times(t: np.ndarray) -> np.ndarray:
+def events_from_columns(t: Any, x: Any, y: Any, p: Any, source: str = "events") -> np.ndarray:
+    """Pack columns from another library or file into :data:`EVENT_DTYPE` (no sorting, no bounds check).
+
+    Floating timestamps are taken as microseconds (tonic's convention) and rounded, not truncated. Polarity may be
+    boolean, 0/1 or −1/+1; anything > 0 becomes ON.
+
+    Raises
+    ------
+    CorruptDataError
+        A polarity value is none of those (``source`` starts the message).
+    """
+    t = np.asarray(t)
     if np.issubdtype(t.dtype, np.floating):
-        # Floats are taken as microseconds (tonic's convention); rounding, not truncation.
-        return np.rint(t).astype(np.int64)
-    return t.astype(np.int64, copy=False)
+        t = np.rint(t)
+    p = np.asarray(p)
+    if p.dtype != bool and p.size:
+        u = np.unique(p)
+        if not np.isin(u, (-1, 0, 1)).all():
+            raise CorruptDataError(f"{source}: polarity values {u[:5]}; expected 0/1, -1/+1 or bool")
+    return make_events(t.astype(np.int64, copy=False), x, y, p)
 
 
 def as_events(
@@ -229,11 +245,7 @@ def as_events(
         else:
             raise FormatError(f"cannot convert an array of shape {arr.shape} and dtype {arr.dtype} to events")
 
-    t = _as_int_times(cols["t"])
-    p = cols["p"]
-    if p.dtype != bool and p.size and not np.isin(np.unique(p), (-1, 0, 1)).all():
-        raise CorruptDataError(f"polarity values {np.unique(p)[:5]} are not boolean, 0/1 or -1/+1")
-    events = make_events(t, cols["x"], cols["y"], p)
+    events = events_from_columns(cols["t"], cols["x"], cols["y"], cols["p"], source=fmt or "events")
     if sort and len(events) and (np.diff(events["t"]) < 0).any():
         events = events[np.argsort(events["t"], kind="stable")]
 

@@ -17,7 +17,6 @@ holds only recordings training never saw. Written into the report folder:
 
 from __future__ import annotations
 
-import csv
 import json
 from pathlib import Path
 from typing import Any, Sequence
@@ -29,6 +28,7 @@ from ..grasp._knn import KnnGraspModel
 from ..grasp._metrics import calibration_curve, constant_scores, decision_confusion, grasp_metrics
 from ..grasp._onnx import default_model_dir, load_model
 from ..grasp._taxonomy import CLASSES, GRASPS, TABLE_I, UNSEEN_CLASSES
+from ._tables import _md_table, _pct, _write_csv
 
 __all__ = ["evaluate_grasp", "grasp_report_section", "PAPER_TABLE_III"]
 
@@ -36,23 +36,6 @@ __all__ = ["evaluate_grasp", "grasp_report_section", "PAPER_TABLE_III"]
 PAPER_TABLE_III = {"seen": {"CNN3": 98.36, "k-NN (k=2)": 95.11}, "unseen": {"CNN3": 99.47, "k-NN (k=2)": 90.93}}
 
 _COLUMNS = ("seen", "unseen")
-
-
-def _pct(v: float) -> str:
-    return "—" if v is None or not np.isfinite(v) else f"{100 * v:.2f}"
-
-
-def _md_table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "|".join(["---"] * len(header)) + "|"]
-    lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
-    return "\n".join(lines) + "\n"
-
-
-def _write_csv(path: Path, header: Sequence[str], rows: Sequence[Sequence[Any]]) -> None:
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(header)
-        w.writerows(rows)
 
 
 def _split_of(data: GraspData, meta: dict[str, Any]) -> dict[str, np.ndarray]:

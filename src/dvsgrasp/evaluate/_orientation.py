@@ -19,14 +19,14 @@ Written into the report folder by :func:`evaluate_orientation`:
 
 from __future__ import annotations
 
-import csv
 import json
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable, Sequence
+from typing import Any, Sequence
 
 import numpy as np
+from ._tables import _md_table, _pct, _write_csv
 
 __all__ = [
     "OrientationConfig",
@@ -256,23 +256,6 @@ def orientation_table(
                  "paper_prst": float(np.mean([v[0] for v in PAPER_TABLE_II.values()])),
                  "paper_pca": float(np.mean([v[1] for v in PAPER_TABLE_II.values()]))})
     return rows
-
-
-def _pct(v: float) -> str:
-    return "—" if v is None or not np.isfinite(v) else f"{100 * v:.2f}"
-
-
-def _md_table(header: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "|".join(["---"] * len(header)) + "|"]
-    lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
-    return "\n".join(lines) + "\n"
-
-
-def _write_csv(path: Path, header: Sequence[str], rows: Iterable[Sequence[Any]]) -> None:
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(header)
-        w.writerows(rows)
 
 
 def _bar_chart(path: Path, rows: list[dict[str, Any]], title: str) -> None:

@@ -14,7 +14,7 @@ from typing import Any, Iterator
 import numpy as np
 
 from ..errors import CorruptDataError, DvsGraspError, FormatError
-from ..events import EVENT_DTYPE, Recording, make_events
+from ..events import EVENT_DTYPE, Recording, events_from_columns
 from ._common import check_bounds, check_order, one_line
 
 __all__ = ["read", "iter_chunks", "write"]
@@ -86,15 +86,7 @@ def _slice(cols: dict[str, Any], s: int, e: int, path: str) -> np.ndarray:
         data = {k: np.asarray(v[s:e]) for k, v in cols.items()}
     except (OSError, ValueError, RuntimeError, KeyError) as exc:
         raise CorruptDataError(f"{path}: events {s}..{e} cannot be read: {one_line(exc)}") from None
-    t = data["t"]
-    if np.issubdtype(t.dtype, np.floating):
-        t = np.rint(t)
-    p = data["p"]
-    if p.dtype != bool and p.size:
-        u = np.unique(p)
-        if not np.isin(u, (-1, 0, 1)).all():
-            raise CorruptDataError(f"{path}: polarity values {u[:5]} in events {s}..{e}; expected 0/1, -1/+1 or bool")
-    return make_events(t.astype(np.int64), data["x"], data["y"], p)
+    return events_from_columns(data["t"], data["x"], data["y"], data["p"], source=f"{path}: events {s}..{e}")
 
 
 def iter_chunks(path: str, chunk_events: int) -> Iterator[Recording]:

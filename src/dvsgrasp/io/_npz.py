@@ -17,7 +17,7 @@ from typing import Any, Iterator
 import numpy as np
 
 from ..errors import CorruptDataError, DvsGraspError, FormatError
-from ..events import EVENT_DTYPE, Recording, make_events
+from ..events import EVENT_DTYPE, Recording, events_from_columns
 from ._common import check_bounds, check_order, one_line
 
 __all__ = ["read", "iter_chunks", "write"]
@@ -110,15 +110,7 @@ def _layout(zf: zipfile.ZipFile, path: str) -> tuple[dict[str, str] | None, str 
 
 
 def _to_events(cols: dict[str, np.ndarray], path: str, first: int) -> np.ndarray:
-    t = cols["t"]
-    if np.issubdtype(t.dtype, np.floating):
-        t = np.rint(t)
-    p = cols["p"]
-    if p.dtype != bool and p.size:
-        u = np.unique(p)
-        if not np.isin(u, (-1, 0, 1)).all():
-            raise CorruptDataError(f"{path}: polarity values {u[:5]} near event {first}; expected 0/1, -1/+1 or bool")
-    return make_events(t.astype(np.int64), cols["x"], cols["y"], p)
+    return events_from_columns(cols["t"], cols["x"], cols["y"], cols["p"], source=f"{path}: near event {first}")
 
 
 def _sensor(zf: zipfile.ZipFile, names: list[str], path: str) -> tuple[int, int] | None:

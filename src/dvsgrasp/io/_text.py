@@ -188,7 +188,7 @@ def write(path: str, recording: Recording) -> None:
     """Write ``# width``/``# height`` comments, a ``t,x,y,p`` header row and one integer row per event."""
     ev = recording.events
     with open(path, "w", encoding="utf-8", newline="\n") as f:
-        f.write(f"# dvsgrasp events: t (µs), x, y (pixels, y up), p (1 ON, 0 OFF)\n")
+        f.write("# dvsgrasp events: t (µs), x, y (pixels, y up), p (1 ON, 0 OFF)\n")
         f.write(f"# width: {int(recording.width)}\n# height: {int(recording.height)}\n")
         f.write("t,x,y,p\n")
         for s in range(0, len(ev), 1 << 18):
