@@ -59,7 +59,10 @@ def supported_mask(events: np.ndarray, width: int, height: int, support_us: int 
 
 def window_stats(recording: Recording, window: int = 2000, support_us: int = 10_000) -> dict[str, np.ndarray]:
     """Per-window realism measures of a recording (see the module docstring); one array per measure."""
-    from skimage.morphology import skeletonize
+    try:
+        from skimage.morphology import skeletonize
+    except ImportError:  # pragma: no cover - depends on the install
+        raise ImportError("the realism measures need scikit-image: pip install 'dvsgrasp[realism]'") from None
 
     ev = recording.events
     w, h = recording.width, recording.height
