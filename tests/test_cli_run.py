@@ -104,3 +104,14 @@ def test_demo_runs_and_writes_its_report(tmp_path, capsys):
     assert "report:" in text and (out / "index.html").is_file()
     assert len(list(out.glob("*.png"))) == 5
     assert "hand <- rotate_wrist" in text
+
+
+def test_a_file_with_no_events_abstains_cleanly(tmp_path, capsys):
+    from dvsgrasp.events import Recording, empty_events
+
+    path = tmp_path / "empty.aedat"
+    write_events(path, Recording(empty_events(), 128, 128))
+    assert main(["run", str(path), "--json"]) == 0
+    final = json.loads(capsys.readouterr().out.splitlines()[-1])
+    assert final["decision"]["issued"] is False and final["decision"]["reason"] == "no complete window"
+    assert final["stats"]["received"] == 0

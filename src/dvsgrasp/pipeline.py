@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 import time
 from collections import deque
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from typing import Any, Callable, Iterable, Iterator, Sequence
 
 import numpy as np
@@ -123,7 +123,9 @@ class Decision:
     angle_deg: float | None
     grasp: str | None
     scores: dict[str, float]
-    confidence: float
+    confidence: float  # mean probability of the fused grasp over the fused windows
+    agreement: float  # fraction of the fused windows whose own grasp is the fused grasp
+    spread_deg: float | None  # circular spread of the fused windows' angles
     n_windows: int
     windows: tuple[int, ...]
     t_us: int | None
@@ -160,12 +162,11 @@ class Fuser:
         recent = list(self._recent)
         if not recent:
             reason = "no window with a reliable orientation" if self.n_seen else "no complete window"
-            return Decision(False, None, None, {}, 0.0, 0, (), None, reason)
+            return Decision(False, None, None, {}, 0.0, 0.0, None, 0, (), None, reason)
         mean_scores = {g: float(np.mean([w.scores[g] for w in recent])) for g in GRASPS}
         grasp = max(GRASPS, key=lambda g: mean_scores[g])
         agreement = sum(w.grasp == grasp for w in recent) / len(recent)
         angle, spread = axis_mean([w.angle_deg for w in recent])  # type: ignore[misc]
-        confidence = mean_scores[grasp] * agreement
         problems = []
         if len(recent) < cfg.min_windows:
             problems.append(f"only {len(recent)} usable window(s), need {cfg.min_windows}")
@@ -180,7 +181,9 @@ class Fuser:
             angle_deg=round(angle, 3),
             grasp=grasp,
             scores={g: round(s, 6) for g, s in mean_scores.items()},
-            confidence=round(confidence, 6),
+            confidence=round(mean_scores[grasp], 6),
+            agreement=round(agreement, 6),
+            spread_deg=round(spread, 3) if math.isfinite(spread) else None,
             n_windows=len(recent),
             windows=tuple(w.window for w in recent),
             t_us=recent[-1].t_end_us,
@@ -205,7 +208,7 @@ class Fuser:
         if self.issued is not None:
             return self.issued
         d = self._evaluate()
-        return Decision(False, None, None, d.scores, d.confidence, d.n_windows, d.windows, d.t_us, d.reason)
+        return replace(d, issued=False, angle_deg=None, grasp=None)
 
 
 @dataclass

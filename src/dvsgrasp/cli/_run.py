@@ -42,13 +42,13 @@ def _print_window(file: str, w: Any, as_json: bool) -> None:
 def run_file(path: str, model: Any, config: Any, hand: Any = None, realtime: bool = False,
              on_window: Any = None) -> tuple[Any, Any]:
     """Run the pipeline over one file; return (final Decision, stats). ``on_window(w)`` sees every window."""
-    from ..io import iter_chunks
+    from ..io import iter_chunks, read_events
     from ..pipeline import Pipeline, paced
 
     chunks = iter_chunks(path)
     first = next(chunks, None)
-    if first is None:
-        raise DvsGraspError(f"{path}: no events")
+    if first is None:  # a valid file without events (a header only): no window, no command
+        first = read_events(path)
     pipe = Pipeline(first.sensor_size, config=config, model=model, hand=hand)
 
     def all_chunks():
