@@ -150,3 +150,14 @@ def test_windows_exact_across_chunk_borders(tmp_path, monkeypatch, chunk):
     for w in wins:
         k = w.meta["window"]
         np.testing.assert_array_equal(w.events, rec.events[2000 * k : 2000 * (k + 1)])
+
+
+def test_edvs_text_matrix_reads_x_y_p_t_on_a_dvs128(tmp_path):
+    """eDVS128 `.dvs` recordings (MATLAB `load`-able): columns x y p t, no header, 128 x 128."""
+    from dvsgrasp import read_events
+
+    path = tmp_path / "pen_vertical.dvs"
+    path.write_text("10 20 1 100\n11 21 0 150\n127 0 1 200\n")
+    rec = read_events(path)
+    assert rec.sensor_size == (128, 128)
+    assert rec.events.tolist() == [(100, 10, 20, 1), (150, 11, 21, 0), (200, 127, 0, 1)]

@@ -20,6 +20,7 @@ EXTENSIONS = {
     ".es": "es",
     ".csv": "csv",
     ".txt": "csv",
+    ".dvs": "csv",  # eDVS128 text matrix: x y p t
     ".npz": "npz",
     ".h5": "hdf5",
     ".hdf5": "hdf5",

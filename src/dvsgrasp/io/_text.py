@@ -10,11 +10,15 @@ Convention
 - Polarity 0/1 or −1/+1.
 - Without width/height comments the sensor is ``max + 1`` of the coordinates (found in one extra
   streaming pass when reading in chunks).
+- ``.dvs`` files are the eDVS128 text matrices of Jörg Conradt's recordings (as loaded by MATLAB's ``load`` in
+  jAER-based experiments): columns ``x y p t`` without a header row, t in µs, on a 128 × 128 sensor. Their
+  rows are taken as given (y as the file has it); a header row still overrides the column order.
 """
 
 from __future__ import annotations
 
 import io
+import os
 import re
 from typing import Any, Iterator
 
@@ -33,6 +37,16 @@ _NAMES = {
     "p": ("p", "pol", "polarity", "on"),
 }
 _SPLIT = re.compile(r"[,\s;]+")
+
+
+#: Column order of a headerless file, by extension (default ``t x y p``).
+_DEFAULT_ORDER = {".dvs": list("xypt")}
+#: Sensor size of a file without width/height comments, by extension (default: max + 1).
+_DEFAULT_SENSOR = {".dvs": (128, 128)}
+
+
+def _suffix(path: str) -> str:
+    return os.path.splitext(path)[1].lower()
 
 
 class _Parser:
@@ -76,7 +90,7 @@ class _Parser:
             self.line_no -= 1
             break
         if self.order is None:
-            self.order = list("txyp")
+            self.order = list(_DEFAULT_ORDER.get(_suffix(self.path), "txyp"))
 
     def parse(self, lines: list[str], first_event: int) -> np.ndarray:
         rows = [ln for ln in lines if ln.strip() and not ln.lstrip().startswith("#")]
@@ -156,6 +170,9 @@ def iter_chunks(path: str, chunk_events: int) -> Iterator[Recording]:
     meta = dict(probe.meta)
     if "width" in meta and "height" in meta:
         w, h = meta["width"], meta["height"]
+    elif _suffix(path) in _DEFAULT_SENSOR:
+        w, h = _DEFAULT_SENSOR[_suffix(path)]
+        meta["sensor_size_from"] = f"the {_suffix(path)} format (eDVS128)"
     else:
         mx = my = -1
         for _, ev, _ in _blocks(path, chunk_events):
