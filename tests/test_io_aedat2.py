@@ -237,3 +237,33 @@ def test_header_edge_cases(tmp_path):
         warnings.simplefilter("error")
         rec = dvsgrasp.read_events(path)
     assert len(rec) == 1 and rec.events["t"][0] == 7
+
+
+def test_aedat_1_0_six_byte_records_read_like_2_0(tmp_path):
+    """jAER's older AEDAT 1.0: int16 address + int32 timestamp (6 bytes), same DVS128 address bits."""
+    import warnings
+
+    from dvsgrasp import iter_chunks, read_events, write_events
+    from dvsgrasp.events import Recording, make_events
+
+    rng = np.random.default_rng(4)
+    n = 5000
+    ev = make_events(np.sort(rng.integers(0, 10**6, n)), rng.integers(0, 128, n), rng.integers(0, 128, n), rng.integers(0, 2, n))
+    v2 = tmp_path / "v2.aedat"
+    write_events(v2, Recording(ev, 128, 128))
+    raw = v2.read_bytes()
+    start = raw.index(b"\n", raw.index(b"#End Of ASCII Header")) + 1 if b"#End Of ASCII Header" in raw else len(raw) - 8 * n
+    r8 = np.frombuffer(raw[start:], dtype=[("a", ">u4"), ("t", ">u4")])
+    r6 = np.empty(len(r8), dtype=[("a", ">u2"), ("t", ">u4")])
+    r6["a"], r6["t"] = r8["a"], r8["t"]
+    v1 = tmp_path / "v1.aedat"
+    v1.write_bytes(raw[:start].replace(b"#!AER-DAT2.0", b"#!AER-DAT1.0", 1) + r6.tobytes())
+    got = read_events(v1)
+    assert got.meta["version"] == "1.0" and got.sensor_size == (128, 128)
+    np.testing.assert_array_equal(got.events, ev)
+    np.testing.assert_array_equal(np.concatenate([c.events for c in iter_chunks(v1, chunk_events=999)]), ev)
+    v1.write_bytes(v1.read_bytes()[:-4])
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        assert len(read_events(v1)) == n - 1
+    assert any("6-byte AEDAT 1.0 record" in str(x.message) for x in w)

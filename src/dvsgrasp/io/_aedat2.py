@@ -1,5 +1,7 @@
 """jAER AEDAT 2.0: ``#`` header lines, then big-endian (int32 address, int32 timestamp) records.
 
+Also AEDAT 1.0 (``#!AER-DAT1.0``): the same header, then (int16 address, int32 timestamp) records of 6 bytes.
+
 Address layouts (from jAER's own extractors, ``ch.unizh.ini.jaer.chip.retina.DVS128.Extractor`` and
 ``eu.seebetter.ini.chips.davis.DavisBaseCamera``; the DVS128 one also in jAER's MATLAB
 ``extractRetinaEventsFromAddr.m``):
@@ -40,6 +42,7 @@ __all__ = ["MAGIC", "read", "iter_chunks", "write", "parse_header", "Aedat2Write
 MAGIC = b"#!AER-DAT2.0"
 _RECORD = np.dtype([("a0", "u1"), ("a1", "u1"), ("a2", "u1"), ("a3", "u1"), ("t", ">u4")])
 _RECORD_WORDS = np.dtype([("a", ">u4"), ("t", ">u4")])
+_RECORD_V1 = np.dtype([("a", ">u2"), ("t", ">u4")])
 _WRAP = np.int64(1) << 32
 _HALF = np.int64(1) << 31
 _BLOCK = 1 << 14  # events decoded per pass: keeps the temporaries in cache (measured best of 2^13..2^17)
@@ -308,7 +311,9 @@ def raise_order(path: str, data_start: int, n_records: int, event: int, before: 
 def _open(path: str) -> tuple[BinaryIO, Header, str, int, int]:
     f = open(path, "rb")
     try:
-        header = parse_header(f, path, MAGIC)
+        header = parse_header(f, path, b"#!AER-DAT")
+        if header.version not in ("1.0", "2.0"):
+            raise FormatError(f"{path}: AEDAT version {header.version!r} at byte 0; this reader takes 1.0 and 2.0")
         layout, w, h = chip_layout(header.meta.get("chip"), path)
         if layout == "dvs128" and "sensor_size" in header.meta:
             sw, sh = header.meta["sensor_size"]
@@ -320,6 +325,22 @@ def _open(path: str) -> tuple[BinaryIO, Header, str, int, int]:
     return f, header, layout, w, h
 
 
+def _record_size(header: Header) -> int:
+    """AEDAT 1.0 records are 6 bytes (int16 address, int32 timestamp); AEDAT 2.0 records 8."""
+    return 6 if header.version == "1.0" else 8
+
+
+def _widen(buf: Any, rsize: int) -> Any:
+    """AEDAT 1.0 records as AEDAT 2.0 ones (the address zero-extended to 32 bits), so one decoder reads both."""
+    if rsize == 8:
+        return buf
+    r6 = np.frombuffer(buf, dtype=_RECORD_V1)
+    r8 = np.empty(len(r6), dtype=_RECORD_WORDS)
+    r8["a"] = r6["a"]
+    r8["t"] = r6["t"]
+    return r8.view(np.uint8)
+
+
 def _meta(header: Header, layout: str, dec: _Decoder) -> dict[str, Any]:
     meta = dict(header.meta)
     meta["layout"] = layout
@@ -329,54 +350,56 @@ def _meta(header: Header, layout: str, dec: _Decoder) -> dict[str, Any]:
 
 
 def read(path: str) -> Recording:
-    """Read a whole AEDAT 2.0 file. See the module docstring for the layouts."""
+    """Read a whole AEDAT 2.0 (or 1.0) file. See the module docstring for the layouts."""
     f, header, layout, w, h = _open(path)
     dec = _Decoder(path, layout, w, h, header.data_start)
+    rs = _record_size(header)
     with f:
         size = os.fstat(f.fileno()).st_size - header.data_start
-        n = max(size, 0) // 8
+        n = max(size, 0) // rs
         events = np.empty(n, dtype=EVENT_DTYPE)
         # Read in blocks into one reused buffer: no copy of the whole file is ever held.
-        block = bytearray(8 << 20)
+        block = bytearray(rs << 20)
         view = memoryview(block)
         m = done = 0
         while done < n:
-            k = min(len(block) // 8, n - done)
-            got = f.readinto(view[: 8 * k])
-            if got < 8 * k:  # the file shrank while we read it
-                k = got // 8
+            k = min(len(block) // rs, n - done)
+            got = f.readinto(view[: rs * k])
+            if got < rs * k:  # the file shrank while we read it
+                k = got // rs
                 if k == 0:
                     break
-            m += dec.decode_into(view[: 8 * k], events[m:])
+            m += dec.decode_into(_widen(view[: rs * k], rs), events[m:])
             done += k
-        if size % 8:
-            warn_truncated(path, size % 8, header.data_start + 8 * n, "8-byte AEDAT 2.0 record")
+        if size % rs:
+            warn_truncated(path, size % rs, header.data_start + rs * n, f"{rs}-byte AEDAT {header.version} record")
         if m < n:
             events = events[:m].copy()
     return Recording(events, w, h, format="aedat2", meta=_meta(header, layout, dec), path=path)
 
 
 def iter_chunks(path: str, chunk_events: int) -> Iterator[Recording]:
-    """Yield consecutive chunks of at most ``chunk_events`` events, reading ``8 * chunk_events`` bytes at a time."""
+    """Yield consecutive chunks of at most ``chunk_events`` events, reading one chunk's records at a time."""
     f, header, layout, w, h = _open(path)
     dec = _Decoder(path, layout, w, h, header.data_start)
-    nbytes = 8 * chunk_events
+    rs = _record_size(header)
+    nbytes = rs * chunk_events
     with f:
         pos = header.data_start
         while True:
             buf = f.read(nbytes)
             if not buf:
                 break
-            tail = len(buf) % 8
+            tail = len(buf) % rs
             if tail:
-                rest = f.read(8 - tail)
+                rest = f.read(rs - tail)
                 buf += rest
-                tail = len(buf) % 8
+                tail = len(buf) % rs
                 if tail:
-                    warn_truncated(path, tail, pos + len(buf) - tail, "8-byte AEDAT 2.0 record")
+                    warn_truncated(path, tail, pos + len(buf) - tail, f"{rs}-byte AEDAT {header.version} record")
                     buf = buf[: len(buf) - tail]
             pos += len(buf)
-            events = dec.decode(buf)
+            events = dec.decode(_widen(buf, rs))
             if len(events):
                 yield Recording(events, w, h, format="aedat2", meta=_meta(header, layout, dec), path=path)
 

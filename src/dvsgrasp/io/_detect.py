@@ -50,8 +50,8 @@ def _prophesee_header(head: bytes) -> str | None:
 
 def sniff(head: bytes, path: str = "") -> str | None:
     """The format the first bytes of a file announce, or ``None`` when they announce none."""
-    if head.startswith(b"#!AER-DAT2"):
-        return "aedat2"
+    if head.startswith(b"#!AER-DAT2") or head.startswith(b"#!AER-DAT1"):
+        return "aedat2"  # AEDAT 1.0 (6-byte records) is read by the same module
     if head.startswith(b"#!AER-DAT3"):
         return "aedat3"
     if head.startswith(b"#!AER-DAT4"):
