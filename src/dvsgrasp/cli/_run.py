@@ -22,11 +22,15 @@ def _config(args: argparse.Namespace) -> Any:
     return PipelineConfig(n_events=args.window, orientation=args.orientation)
 
 
+def _add_model_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--classifier", choices=("cnn", "knn"), default="cnn", help="grasp classifier")
+    p.add_argument("--model", metavar="MODEL_DIR", help="model directory (default: the shipped model)")
+
+
 def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--window", type=int, default=2000, metavar="N", help="events per window (default 2000)")
     p.add_argument("--orientation", choices=("prst", "pca"), default="prst", help="orientation method")
-    p.add_argument("--classifier", choices=("cnn", "knn"), default="cnn", help="grasp classifier")
-    p.add_argument("--model", metavar="MODEL_DIR", help="model directory (default: the shipped model)")
+    _add_model_args(p)
 
 
 def _print_window(file: str, w: Any, as_json: bool) -> None:
@@ -130,8 +134,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default="dvsgrasp-demo", help="output folder (default ./dvsgrasp-demo)")
     p.add_argument("--real", metavar="PATH", help="a real recording, or a folder of them")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--classifier", choices=("cnn", "knn"), default="cnn", help="grasp classifier")
-    p.add_argument("--model", metavar="MODEL_DIR", help="model directory (default: the shipped model)")
+    _add_model_args(p)
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser("bench", help="latency per window per stage (median, p99) and throughput, vs a reference",
@@ -142,6 +145,5 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--real", metavar="PATH", help="a real recording, or a folder of them")
     p.add_argument("--repeat", type=int, default=3, help="passes over the windows (default 3)")
     p.add_argument("--no-reference", action="store_true", help="skip the (slow) reference implementation")
-    p.add_argument("--classifier", choices=("cnn", "knn"), default="cnn", help="grasp classifier")
-    p.add_argument("--model", metavar="MODEL_DIR", help="model directory (default: the shipped model)")
+    _add_model_args(p)
     p.set_defaults(func=cmd_bench)

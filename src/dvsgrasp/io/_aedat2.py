@@ -35,7 +35,7 @@ import numpy as np
 
 from ..errors import CorruptDataError, FormatError
 from ..events import EVENT_DTYPE, Recording
-from ._common import check_bounds, warn_truncated
+from ._common import check_bounds, read_whole_records, warn_truncated
 
 __all__ = ["MAGIC", "read", "iter_chunks", "write", "parse_header", "Aedat2Writer"]
 
@@ -383,22 +383,9 @@ def iter_chunks(path: str, chunk_events: int) -> Iterator[Recording]:
     f, header, layout, w, h = _open(path)
     dec = _Decoder(path, layout, w, h, header.data_start)
     rs = _record_size(header)
-    nbytes = rs * chunk_events
     with f:
-        pos = header.data_start
-        while True:
-            buf = f.read(nbytes)
-            if not buf:
-                break
-            tail = len(buf) % rs
-            if tail:
-                rest = f.read(rs - tail)
-                buf += rest
-                tail = len(buf) % rs
-                if tail:
-                    warn_truncated(path, tail, pos + len(buf) - tail, f"{rs}-byte AEDAT {header.version} record")
-                    buf = buf[: len(buf) - tail]
-            pos += len(buf)
+        for buf in read_whole_records(f, path, rs, chunk_events, header.data_start,
+                                      f"{rs}-byte AEDAT {header.version} record"):
             events = dec.decode(_widen(buf, rs))
             if len(events):
                 yield Recording(events, w, h, format="aedat2", meta=_meta(header, layout, dec), path=path)

@@ -21,7 +21,7 @@ from typing import Iterator
 import numpy as np
 
 from ..events import EVENT_DTYPE, Recording
-from ._common import check_order, warn_truncated
+from ._common import check_order, read_whole_records
 
 __all__ = ["read", "iter_chunks", "SIZES"]
 
@@ -34,22 +34,8 @@ SIZES = ((34, 34), (240, 180), (304, 240), (256, 256))
 
 def _records(path: str, chunk_events: int, warn: bool) -> Iterator[np.ndarray]:
     with open(path, "rb") as f:
-        pos = 0
-        while True:
-            buf = f.read(5 * chunk_events)
-            if not buf:
-                break
-            tail = len(buf) % 5
-            if tail:
-                buf += f.read(5 - tail)
-                tail = len(buf) % 5
-                if tail:
-                    if warn:
-                        warn_truncated(path, tail, pos + len(buf) - tail, "5-byte .bin record")
-                    buf = buf[: len(buf) - tail]
-            pos += len(buf)
-            if buf:
-                yield np.frombuffer(buf, dtype=_REC)
+        for buf in read_whole_records(f, path, 5, chunk_events, 0, "5-byte .bin record", warn):
+            yield np.frombuffer(buf, dtype=_REC)
 
 
 def _size(path: str, chunk_events: int) -> tuple[int, int]:

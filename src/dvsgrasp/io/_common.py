@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import warnings
-from typing import Iterator
+from typing import Iterator, Any
 
 import numpy as np
 
@@ -46,6 +46,30 @@ def warn_truncated(path: str, n_dropped: int, offset: int, record: str) -> None:
         TruncatedDataWarning,
         stacklevel=3,
     )
+
+
+def read_whole_records(
+    f: Any, path: str, record_bytes: int, block_records: int, start: int, record: str, warn: bool = True
+) -> Iterator[bytes]:
+    """Read ``f`` from its position (byte ``start`` of the file) in blocks of at most ``block_records`` whole
+    records of ``record_bytes`` each. A file that ends inside a record loses only that record's bytes, with a
+    :class:`~dvsgrasp.errors.TruncatedDataWarning` naming them (``record`` describes the record in it)."""
+    pos = start
+    while True:
+        buf = f.read(record_bytes * block_records)
+        if not buf:
+            return
+        tail = len(buf) % record_bytes
+        if tail:
+            buf += f.read(record_bytes - tail)
+            tail = len(buf) % record_bytes
+            if tail:
+                if warn:
+                    warn_truncated(path, tail, pos + len(buf) - tail, record)
+                buf = buf[: len(buf) - tail]
+        pos += len(buf)
+        if buf:
+            yield buf
 
 
 def check_order(t: np.ndarray, path: str, first_index: int = 0, previous: int | None = None) -> None:

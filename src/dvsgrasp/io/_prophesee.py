@@ -44,7 +44,7 @@ import numpy as np
 
 from ..errors import CorruptDataError, FormatError
 from ..events import EVENT_DTYPE, Recording
-from ._common import check_order, warn_truncated
+from ._common import check_order, read_whole_records, warn_truncated
 
 __all__ = [
     "read_evt2",
@@ -334,21 +334,8 @@ def _raw_chunks(path: str, fmt: str, chunk_events: int) -> Iterator[Recording]:
         word = 4 if fmt == "evt2" else 2
         dec: Any = _Evt2(path, w, h) if fmt == "evt2" else _Evt3(path, w, h)
         dtype = np.dtype("<u4") if fmt == "evt2" else np.dtype("<u2")
-        pos = start
         nwords = max(1, chunk_events if fmt == "evt2" else chunk_events // 2 + 1)
-        while True:
-            buf = f.read(nwords * word)
-            if not buf:
-                break
-            tail = len(buf) % word
-            if tail:
-                extra = f.read(word - tail)
-                buf += extra
-                tail = len(buf) % word
-                if tail:
-                    warn_truncated(path, tail, pos + len(buf) - tail, f"{word}-byte {fmt.upper()} word")
-                    buf = buf[: len(buf) - tail]
-            pos += len(buf)
+        for buf in read_whole_records(f, path, word, nwords, start, f"{word}-byte {fmt.upper()} word"):
             ev = dec.decode(np.frombuffer(buf, dtype=dtype))
             m = {**meta, "n_time_held": dec.clock.n_held}
             if fmt == "evt3":
@@ -440,18 +427,7 @@ def iter_chunks_dat(path: str, chunk_events: int) -> Iterator[Recording]:
         offset = 0
         clock_prev: int | None = None
         n_done = 0
-        while True:
-            buf = f.read(8 * chunk_events)
-            if not buf:
-                break
-            tail = len(buf) % 8
-            if tail:
-                buf += f.read(8 - tail)
-                tail = len(buf) % 8
-                if tail:
-                    warn_truncated(path, tail, pos + len(buf) - tail, "8-byte DAT record")
-                    buf = buf[: len(buf) - tail]
-            pos += len(buf)
+        for buf in read_whole_records(f, path, 8, chunk_events, pos, "8-byte DAT record"):
             rec = np.frombuffer(buf, dtype=_DAT_RECORD)
             if len(rec) == 0:
                 continue
