@@ -29,11 +29,11 @@ for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 import argparse  # noqa: E402
 import json  # noqa: E402
 import sys  # noqa: E402
-import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+from dvsgrasp.bench import time_per_item  # noqa: E402
 from dvsgrasp.orientation import angle_error, estimate_orientation  # noqa: E402
 from dvsgrasp.orientation._reference import straightforward_prst  # noqa: E402
 from dvsgrasp.windows import BackgroundActivityFilter, count_windows  # noqa: E402
@@ -69,18 +69,6 @@ def load_windows(source: str | None) -> tuple[str, list[np.ndarray], list[np.nda
     return f"{len(raw)} analytic-shape windows", raw, raw
 
 
-def timeit(fn, items, repeat: int) -> np.ndarray:
-    for it in items[:3]:
-        fn(it)
-    out = []
-    for _ in range(repeat):
-        for it in items:
-            t = time.perf_counter()
-            fn(it)
-            out.append(time.perf_counter() - t)
-    return np.array(out) * 1e3
-
-
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--windows-from", help="event file or benchmark folder (default: the real pen recording)")
@@ -92,10 +80,10 @@ def main(argv=None) -> int:
     desc, raw, used = load_windows(args.windows_from)
     ba = BackgroundActivityFilter((128, 128))
     runs = {
-        "prst": timeit(lambda w: estimate_orientation(w, noise_filter=None), used, args.repeat),
-        "prst_straightforward": timeit(straightforward_prst, used, max(1, args.repeat // 5)),
-        "pca": timeit(lambda w: estimate_orientation(w, method="pca", noise_filter=None), used, args.repeat),
-        "ba_filter": timeit(ba.mask, raw, args.repeat),
+        "prst": time_per_item(lambda w: estimate_orientation(w, noise_filter=None), used, args.repeat),
+        "prst_straightforward": time_per_item(straightforward_prst, used, max(1, args.repeat // 5)),
+        "pca": time_per_item(lambda w: estimate_orientation(w, method="pca", noise_filter=None), used, args.repeat),
+        "ba_filter": time_per_item(ba.mask, raw, args.repeat),
     }
     agree = [angle_error(estimate_orientation(w, noise_filter=None).angle_deg, straightforward_prst(w)) for w in used]
     agree = np.array([a for a in agree if np.isfinite(a)])

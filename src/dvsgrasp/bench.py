@@ -32,7 +32,7 @@ import numpy as np
 
 from .events import Recording
 
-__all__ = ["bench_windows", "run_bench", "ba_filter_loop", "STAGES"]
+__all__ = ["bench_windows", "run_bench", "ba_filter_loop", "time_per_item", "STAGES"]
 
 STAGES = ("ba_filter", "orientation", "grasp_input", "grasp_model", "total")
 REFERENCE_STAGES = ("ba_filter_loop", "orientation_straightforward", "total_reference")
@@ -82,7 +82,8 @@ def bench_windows(real: Sequence[Path] = (), n_events: int = 2000, seed: int = 0
     return sets
 
 
-def _time(fn: Callable[[Any], Any], items: Sequence[Any], repeat: int) -> np.ndarray:
+def time_per_item(fn: Callable[[Any], Any], items: Sequence[Any], repeat: int) -> np.ndarray:
+    """Milliseconds of ``fn(item)`` for every item, ``repeat`` passes, after two warm-up calls."""
     for it in items[:2]:
         fn(it)  # warm caches and lazy imports
     out = []
@@ -120,18 +121,18 @@ def _stage_times(ws: BenchWindows, model: Any, repeat: int, reference: bool) -> 
         pipe.feed(w)
 
     times = {
-        "ba_filter": _time(ba_t.mask, ws.raw, repeat),
-        "orientation": _time(lambda w: estimate_orientation(w, size, noise_filter=None), used, repeat),
-        "grasp_input": _time(lambda i: grasp_input(used[i], angles[i], sensor_size=size, **kw), range(len(used)), repeat),
-        "grasp_model": _time(model.predict, inputs, repeat),
-        "total": _time(feed, ws.raw, repeat),
+        "ba_filter": time_per_item(ba_t.mask, ws.raw, repeat),
+        "orientation": time_per_item(lambda w: estimate_orientation(w, size, noise_filter=None), used, repeat),
+        "grasp_input": time_per_item(lambda i: grasp_input(used[i], angles[i], sensor_size=size, **kw), range(len(used)), repeat),
+        "grasp_model": time_per_item(model.predict, inputs, repeat),
+        "total": time_per_item(feed, ws.raw, repeat),
     }
     if reference:
         last = np.full((size[1] + 2, size[0] + 2), np.iinfo(np.int64).min // 2, dtype=np.int64)
         sub = ws.raw[: max(3, len(ws.raw) // 4)]
-        times["ba_filter_loop"] = _time(lambda w: ba_filter_loop(w, last, ba.dt_us), sub, 1)
+        times["ba_filter_loop"] = time_per_item(lambda w: ba_filter_loop(w, last, ba.dt_us), sub, 1)
         sub_used = used[: len(sub)]
-        times["orientation_straightforward"] = _time(straightforward_prst, sub_used, 1)
+        times["orientation_straightforward"] = time_per_item(straightforward_prst, sub_used, 1)
         # the reference chain: loop filter, plain orientation, then the same grasp stages
         times["total_reference"] = (times["ba_filter_loop"] + times["orientation_straightforward"]
                                     + np.median(times["grasp_input"]) + np.median(times["grasp_model"]))
