@@ -115,3 +115,24 @@ def test_a_file_with_no_events_abstains_cleanly(tmp_path, capsys):
     final = json.loads(capsys.readouterr().out.splitlines()[-1])
     assert final["decision"]["issued"] is False and final["decision"]["reason"] == "no complete window"
     assert final["stats"]["received"] == 0
+
+
+def test_live_code_path_and_rearm_from_the_command_line(real_dir, capsys):
+    """`dv:FILE` plays an AEDAT 4 recording through dv-processing, the code path of a live camera."""
+    pytest.importorskip("dv_processing")
+    path = real_dir / "aestream" / "davis.aedat4"
+    assert main(["run", f"dv:{path}", "--json", "--rearm", "0.01"]) == 0
+    lines = [json.loads(s) for s in capsys.readouterr().out.splitlines()]
+    windows = [x for x in lines if "window" in x]
+    commands = [x for x in lines if "command" in x]
+    assert len(windows) == 117_667 // 2000
+    assert lines[-1]["stats"]["received"] == 117_667
+    for c in commands:
+        assert c["command"]["issued"] and c["command"]["grasp"] in ("power", "pinch", "tripod")
+
+
+def test_no_camera_is_one_clear_line(capsys):
+    pytest.importorskip("dv_processing")
+    assert main(["run", "camera:nonexistent-camera"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("dvsgrasp: error:")

@@ -105,3 +105,18 @@ def test_memory_stays_bounded_over_a_long_stream():
 def test_feed_rejects_foreign_dtypes():
     with pytest.raises(TypeError):
         Pipeline((128, 128), model=FixedModel()).feed(np.zeros((10, 4)))
+
+
+def test_rearm_gives_one_command_per_approach_in_a_long_stream():
+    first = _bar_stream(n_windows=5, angle_deg=30.0, seed=1)
+    second = _bar_stream(n_windows=5, angle_deg=-45.0, seed=2)
+    second["t"] += int(first["t"][-1]) + 2_000_000  # the next approach, two seconds later
+    stream = np.concatenate([first, second])
+    once = Pipeline((128, 128), PipelineConfig(), model=FixedModel())
+    once.feed(stream)
+    assert len(once.commands) == 1  # files: one command until finish()
+    live = Pipeline((128, 128), PipelineConfig(rearm_us=1_000_000), model=FixedModel(), hand=SimulatedHand())
+    live.feed(stream)
+    angles = [c.angle_deg for c in live.commands]
+    assert len(angles) == 2 and abs(angles[0] - 30) < 5 and abs(angles[1] + 45) < 5
+    assert [c.type for c in live.hand.commands] == ["rotate_wrist", "set_grasp"] * 2

@@ -49,6 +49,8 @@ def open_source(spec: str = "camera") -> Any:
     try:
         if spec == "camera" or spec.startswith("camera:"):
             name = spec.partition(":")[2]
+            if not dv.io.camera.discover():
+                raise DvsGraspError("no event camera found (dv-processing sees none; is it plugged in and permitted?)")
             return dv.io.camera.open(name) if name else dv.io.camera.open()
         if spec.startswith("tcp://"):
             host, _, port = spec[len("tcp://"):].rpartition(":")
@@ -56,8 +58,11 @@ def open_source(spec: str = "camera") -> Any:
         if not Path(spec).is_file():
             raise FileNotFoundError(spec)
         return dv.io.MonoCameraRecording(spec)
-    except (RuntimeError, ValueError) as exc:
-        raise DvsGraspError(f"cannot open event source {spec!r}: {exc}") from None
+    except (DvsGraspError, FileNotFoundError):
+        raise
+    except Exception as exc:  # dv-processing raises RuntimeError, ValueError, IndexError... for a bad source
+        detail = str(exc).split(" [")[0].splitlines()[0] if str(exc) else ""  # boost appends a source location
+        raise DvsGraspError(f"cannot open event source {spec!r}: {type(exc).__name__}: {detail}") from None
 
 
 def iter_source(

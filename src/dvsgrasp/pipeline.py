@@ -75,6 +75,8 @@ class PipelineConfig:
     min_confidence : the fused probability of the chosen grasp must reach this.
     min_agreement : fraction of the fused windows whose own grasp equals the fused grasp.
     max_spread_deg : circular spread of the fused windows' angles must not exceed this.
+    rearm_us : for a live stream: this long (event time, µs) after a command, a new approach begins and the next
+        command may issue. ``None`` (files): one command per stream until :meth:`Pipeline.finish`.
     """
 
     n_events: int = 2000
@@ -86,6 +88,7 @@ class PipelineConfig:
     min_confidence: float = 0.9
     min_agreement: float = 0.6
     max_spread_deg: float = 5.0
+    rearm_us: int | None = None
 
     def __post_init__(self) -> None:
         if self.n_events < 10:
@@ -94,6 +97,8 @@ class PipelineConfig:
             raise ValueError(f"orientation must be 'prst' or 'pca', got {self.orientation!r}")
         if not 1 <= self.min_windows <= self.fuse_windows:
             raise ValueError("need 1 <= min_windows <= fuse_windows")
+        if self.rearm_us is not None and self.rearm_us < 0:
+            raise ValueError(f"rearm_us must be >= 0 or None, got {self.rearm_us}")
 
 
 @dataclass(frozen=True)
@@ -369,6 +374,9 @@ class Pipeline:
         decision = self._decide_window(window)
         self._window_index += 1
         self.stats.windows += 1
+        done = self.fuser.issued
+        if done is not None and self.config.rearm_us is not None and decision.t_end_us - done.t_us >= self.config.rearm_us:
+            self.fuser.reset()  # a live stream: the next approach begins with this window
         issued = self.fuser.add(decision)
         if issued is not None:
             self.commands.append(issued)

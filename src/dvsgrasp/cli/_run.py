@@ -19,7 +19,9 @@ def _classifier(kind: str, model_dir: str | None) -> Any:
 def _config(args: argparse.Namespace) -> Any:
     from ..pipeline import PipelineConfig
 
-    return PipelineConfig(n_events=args.window, orientation=args.orientation)
+    rearm = getattr(args, "rearm", None)
+    return PipelineConfig(n_events=args.window, orientation=args.orientation,
+                          rearm_us=None if rearm is None else int(rearm * 1e6))
 
 
 def _add_model_args(p: argparse.ArgumentParser) -> None:
@@ -43,13 +45,40 @@ def _print_window(file: str, w: Any, as_json: bool) -> None:
           f"grasp {w.grasp or '-':6s}  {scores}", flush=True)
 
 
+#: FILE arguments that name a live source instead of a file (see dvsgrasp.camera.open_source); ``dv:PATH``
+#: plays an AEDAT 4 recording through that same live code path.
+LIVE_PREFIXES = ("camera", "tcp://", "dv:")
+
+
+def _chunks(path: str) -> Any:
+    """The event chunks of a file, or of a live dv-processing source."""
+    if path.startswith(LIVE_PREFIXES):
+        from ..camera import iter_source, open_source
+
+        return iter_source(open_source(path[3:] if path.startswith("dv:") else path))
+    from ..io import iter_chunks
+
+    return iter_chunks(path)
+
+
+def _print_command(file: str, d: Any, as_json: bool) -> None:
+    if as_json:
+        print(json.dumps({"file": file, "command": d.to_json()}), flush=True)
+    else:
+        print(f"  -> command: rotate wrist to {d.angle_deg:+.1f} deg, grasp {d.grasp} (windows "
+              f"{d.windows[0]}-{d.windows[-1]})", flush=True)
+
+
 def run_file(path: str, model: Any, config: Any, hand: Any = None, realtime: bool = False,
-             on_window: Any = None) -> tuple[Any, Any]:
-    """Run the pipeline over one file; return (final Decision, stats). ``on_window(w)`` sees every window."""
-    from ..io import iter_chunks, read_events
+             on_window: Any = None, on_command: Any = None) -> tuple[Any, Any]:
+    """Run the pipeline over one file or live source; return (final Decision, stats).
+
+    ``on_window(w)`` sees every window, ``on_command(d)`` every command the moment it issues.
+    """
+    from ..io import read_events
     from ..pipeline import Pipeline, paced
 
-    chunks = iter_chunks(path)
+    chunks = _chunks(path)
     first = next(chunks, None)
     if first is None:  # a valid file without events (a header only): no window, no command
         first = read_events(path)
@@ -63,6 +92,8 @@ def run_file(path: str, model: Any, config: Any, hand: Any = None, realtime: boo
     for w in pipe.run(source):
         if on_window is not None:
             on_window(w)
+        if on_command is not None and pipe.commands and pipe.commands[-1].windows[-1] == w.window:
+            on_command(pipe.commands[-1])
     return pipe.finish(), pipe.stats
 
 
@@ -78,7 +109,9 @@ def cmd_run(args: argparse.Namespace) -> int:
             print(f"{path}:")
         try:
             decision, stats = run_file(path, model, config, hand, args.realtime,
-                                       on_window=lambda w, p=path: _print_window(p, w, args.json))
+                                       on_window=lambda w, p=path: _print_window(p, w, args.json),
+                                       on_command=(lambda d, p=path: _print_command(p, d, args.json))
+                                       if args.rearm is not None else None)
         except DvsGraspError as exc:  # one bad file must not stop the others
             print(f"dvsgrasp: error: {exc}", file=sys.stderr)
             status = 1
@@ -120,8 +153,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("run", help="orientation and grasp per window, and the fused hand command per file",
                        description="Run the real-time pipeline over event files: one decision per window, then one "
                        "hand command per file (or the reason it abstained).")
-    p.add_argument("files", nargs="+", metavar="FILE")
+    p.add_argument("files", nargs="+", metavar="FILE",
+                   help="event files; or a live source: camera, camera:NAME, tcp://HOST:PORT (dv-processing), "
+                   "dv:PATH.aedat4 (a recording played through the live code path)")
     _add_common(p)
+    p.add_argument("--rearm", type=float, metavar="SECONDS",
+                   help="for live streams: a new approach (and command) may begin this long after a command; "
+                   "each command is printed as it issues")
     p.add_argument("--realtime", action="store_true", help="replay at the recording's own pace")
     p.add_argument("--udp", metavar="HOST:PORT", help="send the hand commands as JSON over UDP")
     p.add_argument("--json", action="store_true", help="one JSON line per window, then one per file")
