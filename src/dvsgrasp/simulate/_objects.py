@@ -24,6 +24,8 @@ from typing import Callable
 import numpy as np
 from scipy import ndimage
 
+from ..grasp._taxonomy import CLASSES as _TABLE_I_CLASSES, TABLE_I, UNSEEN_CLASSES as _UNSEEN
+
 __all__ = [
     "CLASSES",
     "GRASPS_BY_CLASS",
@@ -35,26 +37,11 @@ __all__ = [
 ]
 
 #: The 20 classes, in Table I order (snake_case names used everywhere: manifest, CLI, docs).
-CLASSES: tuple[str, ...] = (
-    "bottle", "can", "container_tube", "drinking_glass", "jar", "wallet", "pan", "remote_controller", "umbrella",
-    "mobile_phone", "computer_mouse", "scissors", "comb", "fork", "spoon",
-    "marker", "thumb_drive", "pen", "toy_car",
-    "table_tennis_bat",
-)  # fmt: skip
-
-# Our own copy of Table I (the grasp package owns the taxonomy; this copy avoids an import cycle).
-_POWER_TRIPOD = ("bottle", "can", "container_tube", "drinking_glass", "jar", "wallet", "pan", "remote_controller", "umbrella")
-_PINCH_TRIPOD = ("mobile_phone", "computer_mouse", "scissors", "comb", "fork", "spoon")
-_PINCH = ("marker", "thumb_drive", "pen", "toy_car")
-#: Class → sorted tuple of the grasps Table I assigns to it.
-GRASPS_BY_CLASS: dict[str, tuple[str, ...]] = {
-    **{c: ("power", "tripod") for c in _POWER_TRIPOD},
-    **{c: ("pinch", "tripod") for c in _PINCH_TRIPOD},
-    **{c: ("pinch",) for c in _PINCH},
-    "table_tennis_bat": ("tripod",),
-}
+CLASSES: tuple[str, ...] = _TABLE_I_CLASSES
+#: Class → sorted tuple of the grasps Table I assigns to it (the taxonomy lives in ``dvsgrasp.grasp``).
+GRASPS_BY_CLASS: dict[str, tuple[str, ...]] = {c: tuple(sorted(g)) for c, g in TABLE_I.items()}
 #: The classes held out of grasp training (the paper's unseen split).
-UNSEEN_CLASSES: frozenset[str] = frozenset({"fork", "pan", "comb", "table_tennis_bat", "spoon"})
+UNSEEN_CLASSES: frozenset[str] = frozenset(_UNSEEN)
 POSES: tuple[str, ...] = ("front", "back")
 
 #: How the ground-truth grasp axis is defined for each class (drawn along +y).
