@@ -93,3 +93,12 @@ def test_lazy_public_api_names_are_declared():
     assert "read_events" in dir(dvsgrasp)
     with pytest.raises(AttributeError):
         dvsgrasp.no_such_name
+
+
+def test_y_down_inputs_are_turned_upright():
+    arr = np.zeros(2, dtype=[("t", "<i8"), ("x", "<u2"), ("y", "<u2"), ("on", "?")])
+    arr["t"], arr["x"], arr["y"], arr["on"] = [1, 2], [3, 4], [0, 239], [True, False]
+    rec = as_events(arr, (320, 240), y_down=True)
+    assert rec.events["y"].tolist() == [239, 0]
+    with pytest.raises(FormatError, match="needs sensor_size"):
+        as_events(arr, y_down=True)

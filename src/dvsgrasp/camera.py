@@ -9,6 +9,7 @@ all with one code path, and the tests exercise that path by playing a recorded f
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, Callable, Iterator
 
@@ -88,8 +89,5 @@ def iter_source(
             time.sleep(poll_s)
             continue
         if len(batch):
-            # dv-processing uses y down (row 0 at the top); our convention is y up, jAER's.
-            rec = as_events(batch, size)
-            ev = rec.events
-            ev["y"] = size[1] - 1 - ev["y"]
-            yield Recording(ev, size[0], size[1], format="dv-processing")
+            # dv-processing counts rows from the top; our convention is y up, jAER's
+            yield replace(as_events(batch, size, y_down=True), format="dv-processing")

@@ -197,7 +197,8 @@ def run_demo(
     real_files = find_real_recordings(real)
     files += [DemoFile(p, f"real DVS128 recording {p.name}") for p in real_files]
     if not real_files:
-        echo("(no real DVS128 recording found: pass --real PATH to include one)")
+        echo(f"(no real DVS128 recording found at {real}: give a recording or a folder of .aedat files)" if real
+             else "(no real DVS128 recording found: pass --real PATH to include one)")
     config = PipelineConfig()
     for f in files:
         hand = SimulatedHand()

@@ -186,6 +186,7 @@ def as_events(
     *,
     columns: str | None = None,
     sort: bool = False,
+    y_down: bool = False,
 ) -> Recording:
     """Convert events from another library or a plain array into a :class:`Recording`.
 
@@ -208,6 +209,10 @@ def as_events(
         Column order of an (N, 4) array.
     sort : bool
         Sort by ``t`` (stable) instead of raising :class:`EventOrderError` on unsorted input.
+    y_down : bool
+        The input counts rows from the top, as the aedat, faery and dv-processing libraries and Prophesee's
+        tools do: turn it upright (``y = height − 1 − row``, the package convention). Needs ``sensor_size``.
+        (``read_events`` and :mod:`dvsgrasp.camera` already do this for the formats they read.)
 
     Raises
     ------
@@ -249,12 +254,16 @@ def as_events(
     if sort and len(events) and (np.diff(events["t"]) < 0).any():
         events = events[np.argsort(events["t"], kind="stable")]
 
+    if y_down and sensor_size is None:
+        raise FormatError("as_events(..., y_down=True) needs sensor_size to know which row is the top")
     if sensor_size is None:
         if len(events):
             sensor_size = (int(events["x"].max()) + 1, int(events["y"].max()) + 1)
         else:
             sensor_size = (0, 0)
     w, h = (int(v) for v in sensor_size)
+    if y_down:
+        events["y"] = h - 1 - events["y"]
     validate_events(events, (w, h))
     return Recording(events, w, h, format=fmt)
 

@@ -103,7 +103,11 @@ class PipelineConfig:
 
 @dataclass(frozen=True)
 class WindowDecision:
-    """What one window says. ``grasp`` is None when the window abstains."""
+    """What one window says. ``grasp`` is None when the window abstains.
+
+    ``n_events`` counts the window's events, ``n_used`` those inside the spatial ROI after the noise filter (the
+    events the estimators saw, as ``dvsgrasp orient`` reports them).
+    """
 
     window: int
     t_start_us: int
@@ -313,7 +317,7 @@ class Pipeline:
             t_start_us=int(events["t"][0]),
             t_end_us=int(events["t"][-1]),
             n_events=len(events),
-            n_used=len(used),
+            n_used=int(orient.n_used),  # as `dvsgrasp orient`: events inside the ROI after the noise filter
             angle_deg=None if angle is None else round(angle, 3),
             reliable=bool(orient.reliable),
             grasp=grasp,

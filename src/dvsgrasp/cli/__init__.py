@@ -59,10 +59,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except FileNotFoundError as exc:
         print(f"dvsgrasp: error: {exc.filename or exc}: no such file", file=sys.stderr)
         return 1
-    except (IsADirectoryError, PermissionError) as exc:
-        print(f"dvsgrasp: error: {exc.filename or exc}: {exc.strerror}", file=sys.stderr)
-        return 1
     except BrokenPipeError:
         return 0
+    except OSError as exc:  # a folder where a file should be, a file where a folder should be, no permission...
+        where = exc.filename or ""
+        print(f"dvsgrasp: error: {where}{': ' if where else ''}{exc.strerror or exc}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         return 130

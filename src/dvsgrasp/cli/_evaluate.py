@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from ..errors import DvsGraspError
+from ._types import nonnegative_int, positive_int, window_size
 
 
 def register(sub: Any) -> None:
@@ -24,11 +25,11 @@ def register(sub: Any) -> None:
     p.add_argument("--tables", nargs="+", choices=sorted(TABLES), default=["ii", "iii", "decisions"],
                    help="tables to compute (default: ii iii decisions)")
     p.add_argument("--model", metavar="MODEL_DIR", help="grasp model directory for Table III (default: the shipped model)")
-    p.add_argument("--workers", type=int, default=1, help="processes (default 1: the machine is shared)")
-    p.add_argument("--window-sizes", nargs="+", type=int, default=[500, 1000, 2000, 4000], metavar="N",
+    p.add_argument("--workers", type=positive_int, default=1, help="processes (default 1: the machine is shared)")
+    p.add_argument("--window-sizes", nargs="+", type=window_size, default=[500, 1000, 2000, 4000], metavar="N",
                    help="events per window for the window-size curve (default 500 1000 2000 4000)")
-    p.add_argument("--max-windows", type=int, metavar="K", help="at most K windows per recording (default all)")
-    p.add_argument("--noise-filter", type=int, metavar="DT_US",
+    p.add_argument("--max-windows", type=positive_int, metavar="K", help="at most K windows per recording (default all)")
+    p.add_argument("--noise-filter", type=nonnegative_int, metavar="DT_US",
                    help="background-activity filter support time in µs (default: the library's; 0 = off)")
     p.add_argument("--no-noise-ablation", action="store_true", help="skip the with/without-filter comparison")
     p.add_argument("--ablation", action="store_true",

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import DvsGraspError
+from ._types import positive_float, positive_int
 
 SUMMARY_KEYS = ("format", "width", "height", "n_events", "t_first_us", "t_last_us",
                 "x_min", "x_max", "y_min", "y_max", "n_on")
@@ -29,12 +30,12 @@ def register(sub: Any) -> None:
     s = sub.add_parser("show", help="render a window of events as a PNG (or consecutive windows as a GIF)",
                        description="Render window K of N events: ON red, OFF blue, on white; y up.")
     s.add_argument("file", help="event file")
-    s.add_argument("--out", required=True, help="output image (.png, or .gif with --gif)")
+    s.add_argument("--out", required=True, help="output image: .png (one window) or .gif (consecutive windows)")
     s.add_argument("--window", type=int, default=2000, metavar="N", help="events per window (default 2000)")
     s.add_argument("--index", type=int, default=0, metavar="K", help="window to show, from 0 (default 0)")
-    s.add_argument("--gif", action="store_true", help="animate consecutive windows K, K+1, ... as a GIF")
-    s.add_argument("--frames", type=int, default=20, help="windows in the GIF (default 20)")
-    s.add_argument("--fps", type=float, default=10.0, help="GIF frames per second (default 10)")
+    s.add_argument("--gif", action="store_true", help="animate consecutive windows K, K+1, ... (implied by a .gif name)")
+    s.add_argument("--frames", type=positive_int, default=20, help="windows in the GIF (default 20)")
+    s.add_argument("--fps", type=positive_float, default=10.0, help="GIF frames per second (default 10)")
     s.add_argument("--format", choices=FORMATS, help="force the format instead of detecting it")
     s.set_defaults(func=cmd_show)
 
@@ -114,6 +115,10 @@ def cmd_show(args: argparse.Namespace) -> int:
         raise DvsGraspError(f"--window must be >= 1, got {args.window}")
     if args.index < 0:
         raise DvsGraspError(f"--index must be >= 0, got {args.index}")
+    suffix = os.path.splitext(args.out)[1].lower()
+    args.gif = args.gif or suffix == ".gif"  # the name says what it holds
+    if suffix != (".gif" if args.gif else ".png"):
+        raise DvsGraspError(f"--out {args.out}: name a .png file for one window, or a .gif file for an animation")
     frames = args.frames if args.gif else 1
     if frames < 1:
         raise DvsGraspError(f"--frames must be >= 1, got {args.frames}")

@@ -8,6 +8,7 @@ from dataclasses import replace
 from typing import Any, Iterator
 
 from ..errors import DvsGraspError
+from ._types import nonnegative_int
 
 
 def register(sub: Any) -> None:
@@ -29,7 +30,7 @@ def register(sub: Any) -> None:
     p.add_argument("--json", action="store_true", help="one JSON object per window")
     p.add_argument(
         "--noise-filter",
-        type=int,
+        type=nonnegative_int,
         default=DEFAULT_BA_DT_US,
         metavar="DT_US",
         help=f"background-activity filter support time in µs, memory across windows (default {DEFAULT_BA_DT_US}; 0 = off)",

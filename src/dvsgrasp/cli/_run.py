@@ -8,6 +8,7 @@ import sys
 from typing import Any
 
 from ..errors import DvsGraspError
+from ._types import nonnegative_float, positive_int, window_size
 
 
 def _classifier(kind: str, model_dir: str | None) -> Any:
@@ -30,7 +31,7 @@ def _add_model_args(p: argparse.ArgumentParser) -> None:
 
 
 def _add_common(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--window", type=int, default=2000, metavar="N", help="events per window (default 2000)")
+    p.add_argument("--window", type=window_size, default=2000, metavar="N", help="events per window (default 2000)")
     p.add_argument("--orientation", choices=("prst", "pca"), default="prst", help="orientation method")
     _add_model_args(p)
 
@@ -157,7 +158,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="event files; or a live source: camera, camera:NAME, tcp://HOST:PORT (dv-processing), "
                    "dv:PATH.aedat4 (a recording played through the live code path)")
     _add_common(p)
-    p.add_argument("--rearm", type=float, metavar="SECONDS",
+    p.add_argument("--rearm", type=nonnegative_float, metavar="SECONDS",
                    help="for live streams: a new approach (and command) may begin this long after a command; "
                    "each command is printed as it issues")
     p.add_argument("--realtime", action="store_true", help="replay at the recording's own pace")
@@ -181,7 +182,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                        "reference implementation; writes bench.md, bench.json and bench.png.")
     p.add_argument("--out", default="dvsgrasp-bench", help="output folder (default ./dvsgrasp-bench)")
     p.add_argument("--real", metavar="PATH", help="a real recording, or a folder of them")
-    p.add_argument("--repeat", type=int, default=3, help="passes over the windows (default 3)")
+    p.add_argument("--repeat", type=positive_int, default=3, help="passes over the windows (default 3)")
     p.add_argument("--no-reference", action="store_true", help="skip the (slow) reference implementation")
     _add_model_args(p)
     p.set_defaults(func=cmd_bench)

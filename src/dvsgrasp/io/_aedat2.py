@@ -103,7 +103,8 @@ def parse_header(f: BinaryIO, path: str, magic_prefix: bytes = b"#!AER-DAT") -> 
         if not line.endswith(b"\n"):
             if len(line) >= _MAX_HEADER:
                 raise CorruptDataError(f"{path}: header line at byte {pos} does not end within 16 MiB")
-            # A last header line without newline: the file holds no data.
+            # The file ends inside a header line: no event follows, and the header itself was cut short.
+            warn_truncated(path, len(line), pos, "an unfinished header line")
         try:
             text = line.decode("utf-8").rstrip("\r\n")
         except UnicodeDecodeError:
