@@ -124,6 +124,10 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     report = Path(args.report)
     report.mkdir(parents=True, exist_ok=True)
     sections = []
+    if args.model is not None and {"iii", "decisions"} & set(args.tables):
+        from ..grasp import load_model
+
+        load_model(args.model)  # a bad model directory fails now, not after Table II
     if args.dataset is not None:
         if not (Path(args.dataset) / "manifest.jsonl").is_file():
             raise DvsGraspError(f"{args.dataset}: no manifest.jsonl (the benchmark is missing or not finished)")
