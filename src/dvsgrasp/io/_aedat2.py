@@ -35,7 +35,7 @@ import numpy as np
 
 from ..errors import CorruptDataError, FormatError
 from ..events import EVENT_DTYPE, Recording
-from ._common import check_bounds, read_whole_records, warn_truncated
+from ._common import decode_header_line, check_bounds, read_whole_records, warn_truncated
 
 __all__ = ["MAGIC", "read", "iter_chunks", "write", "parse_header", "Aedat2Writer"]
 
@@ -105,13 +105,7 @@ def parse_header(f: BinaryIO, path: str, magic_prefix: bytes = b"#!AER-DAT") -> 
                 raise CorruptDataError(f"{path}: header line at byte {pos} does not end within 16 MiB")
             # The file ends inside a header line: no event follows, and the header itself was cut short.
             warn_truncated(path, len(line), pos, "an unfinished header line")
-        try:
-            text = line.decode("utf-8").rstrip("\r\n")
-        except UnicodeDecodeError:
-            raise CorruptDataError(f"{path}: header line at byte {pos} is not text") from None
-        pos += len(line)
-        if pos > _MAX_HEADER:
-            raise CorruptDataError(f"{path}: header does not end within 16 MiB")
+        text, pos = decode_header_line(line, pos, path, _MAX_HEADER)
         lines.append(text)
         if text.startswith("#End Of ASCII Header") or text.startswith("#!END-HEADER"):
             break

@@ -48,6 +48,24 @@ def warn_truncated(path: str, n_dropped: int, offset: int, record: str) -> None:
     )
 
 
+def decode_header_line(line: bytes, pos: int, path: str, limit: int) -> tuple[str, int]:
+    """The text of a header line that starts at byte ``pos``, and the byte after it.
+
+    Raises
+    ------
+    CorruptDataError
+        The line is not UTF-8 text, or the header runs past ``limit`` bytes.
+    """
+    try:
+        text = line.decode("utf-8").rstrip("\r\n")
+    except UnicodeDecodeError:
+        raise CorruptDataError(f"{path}: header line at byte {pos} is not text") from None
+    pos += len(line)
+    if pos > limit:
+        raise CorruptDataError(f"{path}: header does not end within {limit >> 20} MiB")
+    return text, pos
+
+
 def read_whole_records(
     f: Any, path: str, record_bytes: int, block_records: int, start: int, record: str, warn: bool = True
 ) -> Iterator[bytes]:

@@ -44,7 +44,7 @@ import numpy as np
 
 from ..errors import CorruptDataError, FormatError
 from ..events import EVENT_DTYPE, Recording
-from ._common import check_order, read_whole_records, warn_truncated
+from ._common import decode_header_line, check_order, read_whole_records, warn_truncated
 
 __all__ = [
     "read_evt2",
@@ -88,13 +88,7 @@ def parse_header(f: BinaryIO, path: str) -> tuple[int, list[str], dict[str, Any]
         line = peek + f.readline(4096)
         if not line.endswith(b"\n"):
             raise CorruptDataError(f"{path}: header line at byte {pos} does not end with a newline within 4 KiB")
-        try:
-            text = line.decode("utf-8").rstrip("\r\n")
-        except UnicodeDecodeError:
-            raise CorruptDataError(f"{path}: header line at byte {pos} is not text") from None
-        pos += len(line)
-        if pos > _MAX_HEADER:
-            raise CorruptDataError(f"{path}: header does not end within 1 MiB")
+        text, pos = decode_header_line(line, pos, path, _MAX_HEADER)
         lines.append(text)
         if text.strip().lower() == "% end":
             break
