@@ -11,6 +11,7 @@ from dvsgrasp.grasp import (
     calibration_curve,
     constant_scores,
     exact_set_accuracy,
+    exact_set_ceiling,
     expected_calibration_error,
     grasp_metrics,
     grasp_targets,
@@ -29,6 +30,14 @@ def test_constant_tripod_games_the_paper_rule_but_not_the_set_metrics():
     assert m["exact_set"] == pytest.approx(1 / 5)  # only table_tennis_bat is {tripod}
     assert m["head_balanced_accuracy"]["power"] == 0.5 and m["head_balanced_accuracy"]["pinch"] == 0.5
     assert grasp_metrics(constant_scores(len(seen)), seen)["exact_set"] == 0.0
+
+
+def test_exact_set_ceiling_counts_sets_training_never_showed():
+    # no seen class is tripod-only, so the bat is out of reach; the other four unseen sets occur in training
+    assert exact_set_ceiling(SEEN_CLASSES, UNSEEN_CLASSES) == pytest.approx(4 / 5)
+    assert exact_set_ceiling(SEEN_CLASSES, ["table_tennis_bat"] * 3 + ["fork"]) == pytest.approx(1 / 4)
+    assert exact_set_ceiling(SEEN_CLASSES, SEEN_CLASSES) == 1.0
+    assert exact_set_ceiling(["pen"], ["marker", "can"]) == pytest.approx(1 / 2)
 
 
 def test_perfect_scores():

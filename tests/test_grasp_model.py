@@ -87,6 +87,46 @@ def test_heads_are_independent():
     torch.testing.assert_close(before[:, 1:], after[:, 1:])
 
 
+def test_ensemble_members_are_independent_and_averaged():
+    import torch
+
+    from dvsgrasp.grasp._model import build_network
+
+    torch.manual_seed(0)
+    net = build_network(members=3).eval()
+    x = torch.rand(5, 1, 64, 64)
+    with torch.no_grad():
+        logits = net(x)
+        assert logits.shape == (5, 9)
+        by_member = torch.sigmoid(logits).view(5, 3, 3)
+        torch.testing.assert_close(net.probabilities(x), by_member.mean(1))
+        assert not torch.allclose(by_member[:, 0], by_member[:, 1])  # own initialisation each
+        # one frame per member (training) equals the shared frame when the frames are the same
+        torch.testing.assert_close(net(x.expand(-1, 3, -1, -1)), logits)
+        for prm in net.parameters():  # the first third of every layer's channels is member 0
+            prm[: prm.shape[0] // 3] += 0.5
+        after = torch.sigmoid(net(x)).view(5, 3, 3)
+    assert not torch.allclose(by_member[:, 0], after[:, 0])
+    torch.testing.assert_close(by_member[:, 1:], after[:, 1:])
+    with pytest.raises(ValueError):
+        build_network(members=0)
+
+
+def test_ensemble_trains_exports_and_matches_onnx(tiny, tmp_path):
+    from dvsgrasp.grasp._train import load_network, torch_probabilities, train_model
+
+    root, _, _ = tiny
+    out = tmp_path / "ens"
+    meta = train_model(root, out, seed=3, orientation="truth", params={**TINY_PARAMS, "sample_budget": 400},
+                       arch={"members": 2}, progress=False)
+    assert meta["arch"]["members"] == 2
+    data = load_grasp_data(root, orientation="truth", progress=False)
+    x = data.inputs[:16]
+    p_onnx = load_model(out).predict(x)
+    assert p_onnx.shape == (16, 3)
+    np.testing.assert_allclose(p_onnx, torch_probabilities(load_network(out), x), atol=1e-5, rtol=0)
+
+
 def _real_windows(path: Path, n: int = 8) -> np.ndarray:
     rec = dvsgrasp.read_events(path)
     ev = rec.events

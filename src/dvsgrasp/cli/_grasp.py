@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 
 from ..errors import DvsGraspError
+from ._types import positive_int
 
 
 def _need_torch() -> None:
@@ -20,6 +21,7 @@ def _train(args: argparse.Namespace) -> int:
     _need_torch()
     from ..grasp._train import train_model
 
+    arch = None if args.members is None else {"members": args.members}
     t0 = time.perf_counter()
     meta = train_model(
         args.dataset_dir,
@@ -29,12 +31,13 @@ def _train(args: argparse.Namespace) -> int:
         protocol=args.protocol,
         cache_dir=args.cache,
         progress=not args.quiet,
+        arch=arch,
     )
     total = time.perf_counter() - t0
     tr, sp = meta["training"], meta["split"]
     print(
         f"trained 3 heads on {sp['n_train']} windows of {len(sp['train_classes'])} classes "
-        f"({tr['epochs']} epochs, {tr['train_seconds']:.0f} s training, {total:.0f} s in all) -> {args.out}"
+        f"({meta['arch'].get('members', 1)} member(s) each, {tr['epochs']} epochs, {tr['train_seconds']:.0f} s training, {total:.0f} s in all) -> {args.out}"
     )
     print(f"held out: {sp['n_test_seen']} seen windows ({sp['protocol']} protocol), {sp['n_test_unseen']} unseen windows")
     return 0
@@ -73,6 +76,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         choices=("instance", "pose", "few"),
         default="instance",
         help="seen test split: one held-out instance per class (default), the back pose, or all but one instance",
+    )
+    p.add_argument(
+        "--members",
+        type=positive_int,
+        default=None,
+        metavar="N",
+        help="ensemble members per head, their probabilities averaged (default: the shipped model's architecture)",
     )
     p.add_argument("--cache", type=Path, default=None, metavar="DIR", help="input cache folder (default DATASET_DIR/cache)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")

@@ -25,7 +25,7 @@ import numpy as np
 
 from ..grasp._dataset import GraspData, load_grasp_data
 from ..grasp._knn import KnnGraspModel
-from ..grasp._metrics import calibration_curve, constant_scores, decision_confusion, grasp_metrics
+from ..grasp._metrics import calibration_curve, constant_scores, decision_confusion, exact_set_ceiling, grasp_metrics
 from ..grasp._onnx import default_model_dir, load_model
 from ..grasp._taxonomy import CLASSES, GRASPS, TABLE_I, UNSEEN_CLASSES
 from ._tables import _md_table, _pct, _write_csv
@@ -167,6 +167,7 @@ def evaluate_grasp(
     thresholds = {"CNN3": cnn.thresholds, "k-NN (k=2)": knn.thresholds, "always tripod": np.full(3, 0.5)}
     metrics = {col: {n: grasp_metrics(scores[col][n], tests[col].classes, thresholds[n]) for n in names} for col in _COLUMNS}
     k_metrics = {col: {int(k): grasp_metrics(knn_k[col][k], tests[col].classes, 0.5) for k in ks} for col in _COLUMNS}
+    ceiling = {col: exact_set_ceiling(train.classes, tests[col].classes) for col in _COLUMNS}
 
     files: list[str] = []
     # Table III — the paper's rule
@@ -211,6 +212,11 @@ def evaluate_grasp(
         "classes every window is tripod-applicable, so the tripod head's is its recall). ECE: expected "
         "calibration error of the heads' probabilities. All in %, ECE as a fraction.\n",
         _md_table(set_header, set_rows),
+        "\n**Ceiling of the exact set.** A model that answers only grasp sets that occur among its training "
+        "classes can be exactly right on at most "
+        + ", ".join(f"{_pct(ceiling[col])} % of the {col} windows" for col in _COLUMNS)
+        + ": a class whose set no training class has (the table-tennis bat's tripod-only) is out of reach unless "
+        "the heads combine as training never showed them.\n",
         "\n## k-NN, k = 1..7 (the paper reports k = 2, its best)\n",
         _md_table(k_header, k_rows),
     ]
@@ -254,6 +260,7 @@ def evaluate_grasp(
         "dataset": data.meta,
         "n_train_windows": len(train),
         "metrics": metrics,
+        "exact_set_ceiling": ceiling,
         "knn_k": {col: {str(k): v for k, v in k_metrics[col].items()} for col in _COLUMNS},
         "per_class": per_class,
         "paper": PAPER_TABLE_III,
@@ -297,6 +304,12 @@ def grasp_report_section(results: dict[str, Any]):
         f"{num('unseen', 'k-NN (k=2)', 'exact_set')} %; always tripod {num('seen', 'always tripod', 'exact_set')} / "
         f"{num('unseen', 'always tripod', 'exact_set')} %.",
     ]
+    if "exact_set_ceiling" in results:
+        paragraphs.append(
+            f"The exact set has a ceiling: {_pct(results['exact_set_ceiling']['unseen'])} % of the unseen windows "
+            "belong to classes whose grasp set some seen class shares; the table-tennis bat (tripod only) has a set "
+            "no training class has, so a model that reproduces what training showed cannot get it exactly right."
+        )
     if results.get("warnings"):
         paragraphs.append("**Warning:** " + "; ".join(results["warnings"]))
     return ReportSection(

@@ -34,6 +34,7 @@ __all__ = [
     "constant_scores",
     "decision_confusion",
     "grasp_metrics",
+    "exact_set_ceiling",
 ]
 
 
@@ -116,6 +117,19 @@ def constant_scores(n: int, grasp: str = "tripod") -> np.ndarray:
     s = np.zeros((n, len(GRASPS)), dtype=np.float32)
     s[:, grasp_index(grasp)] = 1.0
     return s
+
+
+def exact_set_ceiling(train_classes: Sequence[str], classes: Sequence[str]) -> float:
+    """Best exact-set accuracy on ``classes`` of any model that answers only sets its training classes have.
+
+    A classifier trained on ``train_classes`` learns the grasp sets that occur among them; a test
+    window whose assigned set occurs in none of them (the table-tennis bat's {tripod}: no seen class
+    is tripod-only) cannot be answered exactly unless the heads combine in a way training never
+    showed. The ceiling is the fraction of windows whose set does occur.
+    """
+    known = {tuple(row) for row in grasp_targets(sorted(set(train_classes)))}
+    t = grasp_targets(list(classes))
+    return _mean(np.array([tuple(row) in known for row in t], dtype=bool))
 
 
 def decision_confusion(scores: Any, classes: Sequence[str], class_order: Sequence[str]) -> np.ndarray:

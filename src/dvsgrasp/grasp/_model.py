@@ -14,6 +14,15 @@ The three heads run side by side in one graph as *grouped* convolutions (``group
 are block-diagonal, so no parameter, activation or gradient is shared — they are three independent
 one-versus-all classifiers exactly as in the paper, batched so one ONNX call scores all three.
 The first convolution reads the same single input channel into three disjoint filter banks.
+
+Ensemble
+--------
+With ``members = M > 1`` the graph holds M such three-head networks, each from its own random
+initialisation and trained on its own augmentation of every batch, again as grouped convolutions
+(groups = 3M); each head's probability is the mean of its M members' (a deep ensemble: the spread
+between training seeds averages out, and on objects unlike the training ones the members disagree,
+so the mean is less over-confident than any one of them). Each of the three heads is still an
+independent one-versus-all classifier — now an average of M of them.
 """
 
 from __future__ import annotations
@@ -25,11 +34,16 @@ from ._taxonomy import GRASPS
 __all__ = ["DEFAULT_ARCH", "build_network", "network_from_state", "onnx_graph", "export_onnx"]
 
 #: Channel widths of one head (c1, c2, c3) and its hidden dense width.
-DEFAULT_ARCH: Mapping[str, Any] = {"channels": (8, 16, 32), "hidden": 32, "dropout": 0.3, "size": 64, "batchnorm": True}
+DEFAULT_ARCH: Mapping[str, Any] = {"channels": (8, 16, 32), "hidden": 32, "dropout": 0.3, "size": 64, "batchnorm": True, "members": 1}
 
 
 def build_network(
-    channels: tuple[int, int, int] = (8, 16, 32), hidden: int = 32, dropout: float = 0.3, size: int = 64, batchnorm: bool = True
+    channels: tuple[int, int, int] = (8, 16, 32),
+    hidden: int = 32,
+    dropout: float = 0.3,
+    size: int = 64,
+    batchnorm: bool = True,
+    members: int = 1,
 ):
     """A fresh (randomly initialised, torch-seeded) three-head grasp network.
 
@@ -46,24 +60,31 @@ def build_network(
     batchnorm : bool
         Batch normalisation after each convolution (per channel, so per head; folded into the
         convolutions in the ONNX graph).
+    members : int
+        Ensemble members (see the module docstring); 1 = a single three-head network.
 
     Returns
     -------
     torch.nn.Module
-        ``forward(x)`` takes ``(n, 1, size, size)`` float32 and returns ``(n, 3)`` logits, columns in
-        :data:`~dvsgrasp.grasp.GRASPS` order; ``.probabilities(x)`` applies the sigmoid.
+        ``forward(x)`` takes ``(n, 1, size, size)`` float32 — or ``(n, members, size, size)``, one
+        (differently augmented) frame per member, in training — and returns ``(n, 3 · members)``
+        logits, member-major, each member's columns in :data:`~dvsgrasp.grasp.GRASPS` order;
+        ``.probabilities(x)`` returns ``(n, 3)``: the sigmoid, averaged over the members.
 
     Raises
     ------
     ValueError
-        ``size`` is not a positive multiple of 16.
+        ``size`` is not a positive multiple of 16, or ``members < 1``.
     """
     import torch
     from torch import nn
 
     if size <= 0 or size % 16:
         raise ValueError(f"input size must be a positive multiple of 16, got {size}")
-    h = len(GRASPS)
+    m = int(members)
+    if m < 1:
+        raise ValueError(f"members must be at least 1, got {members}")
+    h = len(GRASPS) * m  # one group per head of every member
     c1, c2, c3 = (int(c) for c in channels)
     final = size // 16
 
@@ -80,7 +101,7 @@ def build_network(
             super().__init__()
             self.features = nn.Sequential(
                 OrderedDict(
-                    block(1, 1, h * c1, 5, 2, 1) + block(2, h * c1, h * c2, 3, 1, h) + block(3, h * c2, h * c3, 3, 1, h)
+                    block(1, m, h * c1, 5, 2, m) + block(2, h * c1, h * c2, 3, 1, h) + block(3, h * c2, h * c3, 3, 1, h)
                 )
             )
             # Dense layers as grouped convolutions: a final×final kernel over the final×final map is a
@@ -96,11 +117,16 @@ def build_network(
                 )
             )
 
+        members = m
+
         def forward(self, x: torch.Tensor) -> torch.Tensor:
+            if x.shape[1] == 1 and m > 1:  # at run time every member reads the same frame
+                x = x.expand(-1, m, -1, -1)
             return self.classifier(self.features(x)).flatten(1)
 
         def probabilities(self, x: torch.Tensor) -> torch.Tensor:
-            return torch.sigmoid(self.forward(x))
+            p = torch.sigmoid(self.forward(x))
+            return p.view(len(p), m, len(GRASPS)).mean(1)
 
     return GraspNet()
 
@@ -108,7 +134,8 @@ def build_network(
 def network_from_state(state: Mapping[str, Any], arch: Mapping[str, Any]):
     """Rebuild a network from ``arch`` (as in :data:`DEFAULT_ARCH`) and load ``state`` (a ``state_dict``)."""
     net = build_network(
-        tuple(arch["channels"]), int(arch["hidden"]), float(arch["dropout"]), int(arch["size"]), bool(arch.get("batchnorm", False))
+        tuple(arch["channels"]), int(arch["hidden"]), float(arch["dropout"]), int(arch["size"]),
+        bool(arch.get("batchnorm", False)), int(arch.get("members", 1)),
     )
     net.load_state_dict(state)
     net.eval()
@@ -121,7 +148,9 @@ def onnx_graph(state: Mapping[str, Any], size: int = 64, opset: int = 17):
     Built node by node with :mod:`onnx.helper` from the weights (numpy), not through torch's exporter:
     the graph is six standard operators (Conv, Relu, MaxPool, Flatten, Sigmoid) that any onnxruntime
     runs, and the export does not depend on which torch exporter a given torch version ships.
-    Input ``input`` (n, 1, size, size) float32 → output ``probabilities`` (n, 3).
+    Input ``input`` (n, 1, size, size) float32 → output ``probabilities`` (n, 3). An ensemble's
+    members (their number read off the output layer) all read the one input channel — the first
+    convolution's filter banks side by side — and their sigmoids are averaged (Reshape, ReduceMean).
     """
     import onnx
     from onnx import TensorProto, helper, numpy_helper
@@ -133,7 +162,8 @@ def onnx_graph(state: Mapping[str, Any], size: int = 64, opset: int = 17):
         v = v.detach().cpu().numpy() if hasattr(v, "detach") else np.asarray(v)
         return np.ascontiguousarray(v, dtype=np.float32)
 
-    h = len(GRASPS)
+    h = int(arr("classifier.out.weight").shape[0])  # heads of all members
+    members = h // len(GRASPS)
     inits = []
     nodes = []
     convs = [  # (state prefix, batch-norm prefix, stride, pad, group, relu, pool)
@@ -167,16 +197,26 @@ def onnx_graph(state: Mapping[str, Any], size: int = 64, opset: int = 17):
             nodes.append(helper.make_node("MaxPool", [x], [f"pool{i}"], kernel_shape=[2, 2], strides=[2, 2]))
             x = f"pool{i}"
     nodes.append(helper.make_node("Flatten", [x], ["logits"], axis=1))
-    nodes.append(helper.make_node("Sigmoid", ["logits"], ["probabilities"]))
+    if members == 1:
+        nodes.append(helper.make_node("Sigmoid", ["logits"], ["probabilities"]))
+    else:
+        inits.append(numpy_helper.from_array(np.array([0, members, len(GRASPS)], dtype=np.int64), "member_shape"))
+        nodes += [
+            helper.make_node("Sigmoid", ["logits"], ["member_probabilities"]),
+            helper.make_node("Reshape", ["member_probabilities", "member_shape"], ["by_member"]),
+            helper.make_node("ReduceMean", ["by_member"], ["probabilities"], axes=[1], keepdims=0),
+        ]
     graph = helper.make_graph(
         nodes,
         "dvsgrasp_cnn3",
         [helper.make_tensor_value_info("input", TensorProto.FLOAT, ["n", 1, size, size])],
-        [helper.make_tensor_value_info("probabilities", TensorProto.FLOAT, ["n", h])],
+        [helper.make_tensor_value_info("probabilities", TensorProto.FLOAT, ["n", len(GRASPS)])],
         initializer=inits,
     )
     model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", opset)], producer_name="dvsgrasp")
-    model.doc_string = "three one-vs-all grasp heads (power, pinch, tripod) as grouped convolutions"
+    model.doc_string = "three one-vs-all grasp heads (power, pinch, tripod) as grouped convolutions" + (
+        f", each the mean of {members} ensemble members" if members > 1 else ""
+    )
     onnx.checker.check_model(model)
     return model
 

@@ -156,14 +156,16 @@ def train_network(
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
     gen = torch.Generator().manual_seed(seed)
+    members = int(arch.get("members", 1))
     net = build_network(
-        tuple(arch["channels"]), int(arch["hidden"]), float(arch["dropout"]), int(arch["size"]), bool(arch.get("batchnorm", False))
+        tuple(arch["channels"]), int(arch["hidden"]), float(arch["dropout"]), int(arch["size"]),
+        bool(arch.get("batchnorm", False)), members,
     )
     pos = y_all.sum(0)
     neg = n - pos
     # A head whose targets are all one value still trains (weight 1) — it just learns the constant.
     weights = np.where(pos > 0, neg / np.maximum(pos, 1), 1.0) if p["balanced"] else np.ones(len(GRASPS))
-    pos_weight = torch.tensor(weights, dtype=torch.float32)
+    pos_weight = torch.tensor(np.tile(weights, members), dtype=torch.float32)
     bs = int(p["batch_size"])
     epochs = int(np.clip(math.ceil(p["sample_budget"] / n), p["min_epochs"], p["max_epochs"]))
     steps_per_epoch = math.ceil(n / bs)
@@ -182,8 +184,11 @@ def train_network(
         run = 0.0
         for s in range(steps_per_epoch):
             idx = order[s * bs : (s + 1) * bs]
-            xb = _augment(x_t[idx], gen, float(p["jitter_deg"]), bool(p["flip"]), float(p["scale_jitter"]), float(p["shift"]), float(p["aspect_jitter"]))
-            loss = loss_fn(net(xb), y_t[idx])
+            # every member gets its own augmentation of the batch (member-major channels)
+            xb = x_t[idx].repeat_interleave(members, dim=0)
+            xb = _augment(xb, gen, float(p["jitter_deg"]), bool(p["flip"]), float(p["scale_jitter"]), float(p["shift"]), float(p["aspect_jitter"]))
+            xb = xb.view(len(idx), members, *xb.shape[2:])
+            loss = loss_fn(net(xb), y_t[idx].repeat(1, members))
             opt.zero_grad(set_to_none=True)
             loss.backward()
             opt.step()
