@@ -112,19 +112,26 @@ def test_ensemble_members_are_independent_and_averaged():
         build_network(members=0)
 
 
-def test_ensemble_trains_exports_and_matches_onnx(tiny, tmp_path):
-    from dvsgrasp.grasp._train import load_network, torch_probabilities, train_model
+def test_ensemble_is_the_mean_of_its_separately_trained_members(tiny, tmp_path):
+    from dvsgrasp.grasp._model import DEFAULT_ARCH
+    from dvsgrasp.grasp._train import load_network, torch_probabilities, train_model, train_network
 
     root, _, _ = tiny
+    data = load_grasp_data(root, orientation="truth", progress=False)
+    x, y = data.inputs[:40], data.targets[:40]
+    params = {**TINY_PARAMS, "sample_budget": 80}
+    singles = [torch_probabilities(train_network(x, y, seed=s, params=params, progress=False)[0], x) for s in (5, 6)]
+    net, history = train_network(x, y, seed=5, arch={**DEFAULT_ARCH, "members": 2}, params=params, progress=False)
+    np.testing.assert_allclose(torch_probabilities(net, x), np.mean(singles, axis=0), atol=1e-6)
+    assert len(history["loss"]) == history["epochs"]
+
     out = tmp_path / "ens"
     meta = train_model(root, out, seed=3, orientation="truth", params={**TINY_PARAMS, "sample_budget": 400},
                        arch={"members": 2}, progress=False)
     assert meta["arch"]["members"] == 2
-    data = load_grasp_data(root, orientation="truth", progress=False)
-    x = data.inputs[:16]
-    p_onnx = load_model(out).predict(x)
+    p_onnx = load_model(out).predict(data.inputs[:16])
     assert p_onnx.shape == (16, 3)
-    np.testing.assert_allclose(p_onnx, torch_probabilities(load_network(out), x), atol=1e-5, rtol=0)
+    np.testing.assert_allclose(p_onnx, torch_probabilities(load_network(out), data.inputs[:16]), atol=1e-5, rtol=0)
 
 
 def _real_windows(path: Path, n: int = 8) -> np.ndarray:

@@ -67,3 +67,43 @@ def test_grasp_targets():
     t = grasp_targets(["can", "pen", "fork", "table_tennis_bat"])
     np.testing.assert_array_equal(t, [[1, 0, 1], [0, 1, 0], [0, 1, 1], [0, 0, 1]])
     assert grasp_targets([]).shape == (0, 3)
+
+
+def _fake_data():
+    from dvsgrasp.grasp._dataset import GraspData
+
+    rows = [(c, i, pose) for c in CLASSES for i in range(3) for pose in ("front", "back")]
+    n = len(rows)
+    return GraspData(
+        np.zeros((n, 4, 4), np.float32), np.array([r[0] for r in rows]), np.array([r[1] for r in rows]),
+        np.array([r[2] for r in rows]), np.arange(n), np.zeros(n, int), np.zeros(n), np.zeros(n), np.ones(n, bool),
+    )
+
+
+def test_class_folds_partition_the_seen_classes_and_mix_grasp_sets():
+    from dvsgrasp.grasp._train import class_folds
+
+    folds = class_folds(5)
+    assert len(folds) == 5 and all(len(f) == 3 for f in folds)
+    assert sorted(c for f in folds for c in f) == sorted(SEEN_CLASSES)
+    assert all(len({TABLE_I[c] for c in f}) >= 2 for f in folds)
+    assert class_folds(1) == [tuple(SEEN_CLASSES)]
+    with pytest.raises(ValueError):
+        class_folds(0)
+
+
+def test_split_windows_with_held_out_classes():
+    from dvsgrasp.grasp._train import split_windows
+
+    d = _fake_data()
+    m = split_windows(d)
+    assert set(d.classes[m["test_unseen"]]) == set(UNSEEN_CLASSES)
+    assert set(d.instances[m["test_seen"]]) == {2} and set(d.instances[m["train"]]) == {0, 1}
+    held = ("bottle", "wallet", "scissors")
+    h = split_windows(d, hold_out=held)
+    assert set(d.classes[h["test_unseen"]]) == set(held)
+    assert set(d.instances[h["test_unseen"]]) == {0, 1, 2}  # every instance of a held-out class
+    assert not set(d.classes[h["train"] | h["test_seen"]]) & (set(held) | set(UNSEEN_CLASSES))
+    assert not (h["train"] & h["test_seen"]).any()
+    with pytest.raises(ValueError):
+        split_windows(d, hold_out=("fork",))

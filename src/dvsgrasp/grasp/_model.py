@@ -17,8 +17,8 @@ The first convolution reads the same single input channel into three disjoint fi
 
 Ensemble
 --------
-With ``members = M > 1`` the graph holds M such three-head networks, each from its own random
-initialisation and trained on its own augmentation of every batch, again as grouped convolutions
+With ``members = M > 1`` the graph holds M such three-head networks, each trained on its own with
+its own seed (initialisation, batch order, augmentation) and then merged, again as grouped convolutions
 (groups = 3M); each head's probability is the mean of its M members' (a deep ensemble: the spread
 between training seeds averages out, and on objects unlike the training ones the members disagree,
 so the mean is less over-confident than any one of them). Each of the three heads is still an
@@ -31,7 +31,7 @@ from typing import Any, Mapping
 
 from ._taxonomy import GRASPS
 
-__all__ = ["DEFAULT_ARCH", "build_network", "network_from_state", "onnx_graph", "export_onnx"]
+__all__ = ["DEFAULT_ARCH", "build_network", "merge_members", "network_from_state", "onnx_graph", "export_onnx"]
 
 #: Channel widths of one head (c1, c2, c3) and its hidden dense width.
 DEFAULT_ARCH: Mapping[str, Any] = {"channels": (8, 16, 32), "hidden": 32, "dropout": 0.3, "size": 64, "batchnorm": True, "members": 1}
@@ -66,8 +66,8 @@ def build_network(
     Returns
     -------
     torch.nn.Module
-        ``forward(x)`` takes ``(n, 1, size, size)`` float32 — or ``(n, members, size, size)``, one
-        (differently augmented) frame per member, in training — and returns ``(n, 3 · members)``
+        ``forward(x)`` takes ``(n, 1, size, size)`` float32 (or ``(n, members, size, size)``, one frame
+        per member) and returns ``(n, 3 · members)``
         logits, member-major, each member's columns in :data:`~dvsgrasp.grasp.GRASPS` order;
         ``.probabilities(x)`` returns ``(n, 3)``: the sigmoid, averaged over the members.
 
@@ -129,6 +129,23 @@ def build_network(
             return p.view(len(p), m, len(GRASPS)).mean(1)
 
     return GraspNet()
+
+
+def merge_members(nets: list, arch: Mapping[str, Any]):
+    """One ``members = len(nets)`` network holding the one-member networks ``nets`` side by side.
+
+    Every parameter and batch-norm statistic is concatenated along its output channels, member after
+    member, which is the channel order of :func:`build_network` with ``members``: member k's heads are
+    groups 3k..3k+2 of every layer, and its first convolution reads input channel k (at run time, the
+    same frame for all).
+    """
+    import torch
+
+    states = [n.state_dict() for n in nets]
+    merged = {}
+    for key, v in states[0].items():
+        merged[key] = v if v.ndim == 0 else torch.cat([s[key] for s in states], dim=0)
+    return network_from_state(merged, {**arch, "members": len(nets)})
 
 
 def network_from_state(state: Mapping[str, Any], arch: Mapping[str, Any]):

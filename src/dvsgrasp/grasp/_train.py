@@ -24,7 +24,7 @@ import json
 import math
 import time
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -35,7 +35,7 @@ from ._model import DEFAULT_ARCH, build_network, export_onnx, network_from_state
 from ._onnx import MODEL_FORMAT, read_metadata
 from ._taxonomy import GRASPS, SEEN_CLASSES, UNSEEN_CLASSES, grasp_targets
 
-__all__ = ["PROTOCOLS", "split_windows", "train_network", "train_model", "export_model", "load_network", "DEFAULT_TRAINING"]
+__all__ = ["PROTOCOLS", "class_folds", "split_windows", "train_network", "train_model", "export_model", "load_network", "DEFAULT_TRAINING"]
 
 #: The train / test splits of the seen classes (see the module docstring).
 PROTOCOLS = ("instance", "pose", "few")
@@ -59,20 +59,44 @@ DEFAULT_TRAINING: Mapping[str, Any] = {
 }
 
 
-def split_windows(data: GraspData, protocol: str = "instance") -> dict[str, np.ndarray]:
+def class_folds(n_folds: int = 5) -> list[tuple[str, ...]]:
+    """The seen classes dealt into ``n_folds`` folds for leave-classes-out validation.
+
+    Fold i holds every ``n_folds``-th seen class from the i-th on, in Table I order (grouped by grasp
+    set), so each fold mixes grasp sets: with 5 folds, three classes each — e.g. bottle, wallet,
+    scissors. Holding a fold out of training and testing on it mimics the unseen column without
+    touching the five unseen classes, so choices made on it (training parameters, ensemble size) are
+    not tuned to the unseen column.
+    """
+    if not 1 <= n_folds <= len(SEEN_CLASSES):
+        raise ValueError(f"n_folds must be in 1..{len(SEEN_CLASSES)}, got {n_folds}")
+    return [tuple(SEEN_CLASSES[i::n_folds]) for i in range(n_folds)]
+
+
+def split_windows(data: GraspData, protocol: str = "instance", hold_out: Sequence[str] = ()) -> dict[str, np.ndarray]:
     """Boolean masks ``train``, ``test_seen``, ``test_unseen`` over ``data``'s windows.
+
+    ``hold_out`` (seen classes, e.g. one of :func:`class_folds`) moves those classes out of training
+    and the seen column into the unseen column, every instance of them: leave-classes-out validation.
 
     Raises
     ------
     ValueError
-        Unknown ``protocol``.
+        Unknown ``protocol``, or ``hold_out`` names a class that is not seen.
     DvsGraspError
         The data leaves a split empty (e.g. a seen class with a single instance under ``"instance"``).
     """
     if protocol not in PROTOCOLS:
         raise ValueError(f"protocol must be one of {PROTOCOLS}, got {protocol!r}")
-    unseen = np.isin(data.classes, UNSEEN_CLASSES)
-    seen = np.isin(data.classes, SEEN_CLASSES)
+    bad = sorted(set(hold_out) - set(SEEN_CLASSES))
+    if bad:
+        raise ValueError(f"hold_out must name seen classes, got {bad}")
+    if hold_out:
+        unseen = np.isin(data.classes, list(hold_out))
+        seen = np.isin(data.classes, SEEN_CLASSES) & ~unseen
+    else:
+        unseen = np.isin(data.classes, UNSEEN_CLASSES)
+        seen = np.isin(data.classes, SEEN_CLASSES)
     train = np.zeros(len(data), dtype=bool)
     test = np.zeros(len(data), dtype=bool)
     for c in np.unique(data.classes[seen]):
@@ -141,9 +165,39 @@ def train_network(
 ):
     """Train the three heads on ``inputs`` ``(n, s, s)`` with targets ``(n, 3)`` bool; returns ``(net, history)``.
 
-    Seeded: the same inputs, seed and torch build give the same weights (single-process CPU).
-    ``history`` holds the mean training loss per epoch and the epochs and seconds taken.
+    With ``arch["members"] = M > 1`` the M ensemble members are trained one after another, member k
+    exactly as a one-member network with seed ``seed + k`` (its own initialisation, batch order and
+    augmentation), and merged into one grouped network whose heads average them (see
+    :mod:`dvsgrasp.grasp._model`). Seeded: the same inputs, seed and torch build give the same weights
+    (single-process CPU). ``history`` holds the mean training loss per epoch (the members' mean), and the
+    epochs, steps (per member) and seconds taken.
     """
+    from ._model import merge_members
+
+    members = int(arch.get("members", 1))
+    if members < 1:
+        raise ValueError(f"arch['members'] must be at least 1, got {members}")
+    one = {**arch, "members": 1}
+    nets, histories = [], []
+    t0 = time.perf_counter()
+    for k in range(members):
+        desc = "train grasp CNNs" if members == 1 else f"train grasp CNNs, member {k + 1}/{members}"
+        net, h = _train_one(inputs, targets, seed + k, one, params, progress, log, desc)
+        nets.append(net)
+        histories.append(h)
+    history = {
+        "loss": [round(float(v), 5) for v in np.mean([h["loss"] for h in histories], axis=0)],
+        "epochs": histories[0]["epochs"],
+        "steps": histories[0]["steps"],
+        "seconds": round(time.perf_counter() - t0, 2),
+    }
+    if members == 1:
+        return nets[0], history
+    return merge_members(nets, arch), history
+
+
+def _train_one(inputs, targets, seed: int, arch: Mapping[str, Any], params: Mapping[str, Any], progress: bool, log, desc: str):
+    """One three-head network (the body of :func:`train_network`)."""
     import torch
     from tqdm.auto import tqdm
 
@@ -156,16 +210,14 @@ def train_network(
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
     gen = torch.Generator().manual_seed(seed)
-    members = int(arch.get("members", 1))
     net = build_network(
-        tuple(arch["channels"]), int(arch["hidden"]), float(arch["dropout"]), int(arch["size"]),
-        bool(arch.get("batchnorm", False)), members,
+        tuple(arch["channels"]), int(arch["hidden"]), float(arch["dropout"]), int(arch["size"]), bool(arch.get("batchnorm", False))
     )
     pos = y_all.sum(0)
     neg = n - pos
     # A head whose targets are all one value still trains (weight 1) — it just learns the constant.
     weights = np.where(pos > 0, neg / np.maximum(pos, 1), 1.0) if p["balanced"] else np.ones(len(GRASPS))
-    pos_weight = torch.tensor(np.tile(weights, members), dtype=torch.float32)
+    pos_weight = torch.tensor(weights, dtype=torch.float32)
     bs = int(p["batch_size"])
     epochs = int(np.clip(math.ceil(p["sample_budget"] / n), p["min_epochs"], p["max_epochs"]))
     steps_per_epoch = math.ceil(n / bs)
@@ -176,19 +228,15 @@ def train_network(
     x_t = torch.from_numpy(x_all[:, None])
     y_t = torch.from_numpy(y_all)
     history: dict[str, Any] = {"loss": [], "epochs": epochs, "steps": total}
-    t0 = time.perf_counter()
-    bar = tqdm(total=total, desc="train grasp CNNs", unit="step", disable=not progress)
+    bar = tqdm(total=total, desc=desc, unit="step", disable=not progress)
     net.train()
     for epoch in range(epochs):
         order = torch.from_numpy(rng.permutation(n))
         run = 0.0
         for s in range(steps_per_epoch):
             idx = order[s * bs : (s + 1) * bs]
-            # every member gets its own augmentation of the batch (member-major channels)
-            xb = x_t[idx].repeat_interleave(members, dim=0)
-            xb = _augment(xb, gen, float(p["jitter_deg"]), bool(p["flip"]), float(p["scale_jitter"]), float(p["shift"]), float(p["aspect_jitter"]))
-            xb = xb.view(len(idx), members, *xb.shape[2:])
-            loss = loss_fn(net(xb), y_t[idx].repeat(1, members))
+            xb = _augment(x_t[idx], gen, float(p["jitter_deg"]), bool(p["flip"]), float(p["scale_jitter"]), float(p["shift"]), float(p["aspect_jitter"]))
+            loss = loss_fn(net(xb), y_t[idx])
             opt.zero_grad(set_to_none=True)
             loss.backward()
             opt.step()
@@ -198,10 +246,9 @@ def train_network(
         history["loss"].append(round(run / n, 5))
         bar.set_postfix(epoch=epoch + 1, loss=f"{run / n:.4f}")
         if log is not None:
-            log(f"epoch {epoch + 1}/{epochs}: loss {run / n:.4f}")
+            log(f"{desc}: epoch {epoch + 1}/{epochs}: loss {run / n:.4f}")
     bar.close()
     net.eval()
-    history["seconds"] = round(time.perf_counter() - t0, 2)
     return net, history
 
 

@@ -1,0 +1,102 @@
+"""Leave-classes-out validation of grasp-training choices, without touching the five unseen classes.
+
+    python benchmarks/grasp_validation.py data/benchmark --candidate base '{}' \
+        --candidate members3 '{"arch": {"members": 3}}' --seeds 0,1,2 [--folds 5] [--json out.json]
+
+The unseen column of Table III is the test of generalisation to new objects, so it must not choose
+the training parameters. This script mimics it inside the 15 seen classes: the seen classes are dealt
+into folds (``dvsgrasp.grasp._train.class_folds``: three classes per fold, mixed grasp sets); for each
+fold a model is trained on the other classes' training instances (the ``instance`` protocol) and
+tested on every window of the fold's classes (*pseudo-unseen*) and on the held-out instance of the
+others (*seen*). Each candidate is a JSON object with optional ``params`` (training parameters, see
+``DEFAULT_TRAINING``) and ``arch`` (``DEFAULT_ARCH``). With several seeds it also reports the mean
+of the seeds' probabilities (a deep ensemble of separately trained models).
+
+Numbers are window-weighted over the folds, in %. Cost: one training per candidate, fold and seed
+(about 70 s each for a one-member model on this 2-core machine).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import numpy as np
+
+from dvsgrasp.grasp import SEEN_CLASSES, exact_set_ceiling, grasp_metrics, load_grasp_data
+from dvsgrasp.grasp._model import DEFAULT_ARCH
+from dvsgrasp.grasp._train import DEFAULT_TRAINING, class_folds, split_windows, torch_probabilities, train_network
+
+KEYS = ("paper_rule", "exact_set", "ece")
+
+
+def _pooled(parts: list[tuple[int, dict]]) -> dict[str, float]:
+    n = sum(k for k, _ in parts)
+    return {key: sum(k * m[key] for k, m in parts) / n for key in KEYS}
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("dataset_dir")
+    ap.add_argument("--candidate", nargs=2, action="append", metavar=("NAME", "JSON"), required=True)
+    ap.add_argument("--seeds", default="0", help="comma-separated training seeds (default 0)")
+    ap.add_argument("--folds", type=int, default=5)
+    ap.add_argument("--json", default=None, help="write every number here")
+    args = ap.parse_args()
+
+    import torch
+
+    torch.set_num_threads(2)
+    data = load_grasp_data(args.dataset_dir, progress=False)
+    seeds = [int(s) for s in args.seeds.split(",")]
+    folds = class_folds(args.folds)
+    results: dict[str, dict] = {}
+    for name, spec in args.candidate:
+        spec = json.loads(spec)
+        params = {**DEFAULT_TRAINING, **spec.get("params", {})}
+        arch = {**DEFAULT_ARCH, **spec.get("arch", {})}
+        cols: dict[str, dict[str, list]] = {"pseudo_unseen": {"single": [], "ensemble": []}, "seen": {"single": [], "ensemble": []}}
+        ceiling = []
+        for held in folds:
+            m = split_windows(data, "instance", hold_out=held)
+            tests = {"pseudo_unseen": data.subset(m["test_unseen"]), "seen": data.subset(m["test_seen"])}
+            ceiling.append((len(tests["pseudo_unseen"]), exact_set_ceiling(data.classes[m["train"]], tests["pseudo_unseen"].classes)))
+            probs: dict[str, list[np.ndarray]] = {c: [] for c in tests}
+            for seed in seeds:
+                t0 = time.perf_counter()
+                net, _ = train_network(data.inputs[m["train"]], data.targets[m["train"]], seed=seed, arch=arch, params=params, progress=False)
+                for col, d in tests.items():
+                    p = torch_probabilities(net, d.inputs)
+                    probs[col].append(p)
+                    cols[col]["single"].append((len(d), grasp_metrics(p, d.classes)))
+                single = grasp_metrics(probs["pseudo_unseen"][-1], tests["pseudo_unseen"].classes)
+                print(f"{name}: held out {', '.join(held)}, seed {seed}: pseudo-unseen paper rule "
+                      f"{100 * single['paper_rule']:.2f}, exact set {100 * single['exact_set']:.2f} ({time.perf_counter() - t0:.0f} s)", flush=True)
+            for col, d in tests.items():
+                cols[col]["ensemble"].append((len(d), grasp_metrics(np.mean(probs[col], axis=0), d.classes)))
+        results[name] = {
+            "spec": spec,
+            "seeds": seeds,
+            **{col: {kind: _pooled(parts) for kind, parts in v.items() if parts} for col, v in cols.items()},
+            "pseudo_unseen_exact_set_ceiling": sum(k * c for k, c in ceiling) / sum(k for k, _ in ceiling),
+        }
+
+    print("\n| candidate | scoring | pseudo-unseen paper rule | pseudo-unseen exact set | pseudo-unseen ECE | seen paper rule | seen exact set |")
+    print("|---|---|---|---|---|---|---|")
+    for name, r in results.items():
+        kinds = ["single"] + (["ensemble"] if len(seeds) > 1 else [])
+        for kind in kinds:
+            label = "one seed (mean over seeds)" if kind == "single" else f"mean of {len(seeds)} seeds' probabilities"
+            u, s = r["pseudo_unseen"][kind], r["seen"][kind]
+            print(f"| {name} | {label} | {100 * u['paper_rule']:.2f} | {100 * u['exact_set']:.2f} | {u['ece']:.3f} | "
+                  f"{100 * s['paper_rule']:.2f} | {100 * s['exact_set']:.2f} |")
+    print(f"\nexact-set ceiling of the pseudo-unseen column: {100 * next(iter(results.values()))['pseudo_unseen_exact_set_ceiling']:.2f} %")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump({"folds": folds, "results": results}, f, indent=2)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
