@@ -120,7 +120,8 @@ def test_ensemble_is_the_mean_of_its_separately_trained_members(tiny, tmp_path):
     data = load_grasp_data(root, orientation="truth", progress=False)
     x, y = data.inputs[:40], data.targets[:40]
     params = {**TINY_PARAMS, "sample_budget": 80}
-    singles = [torch_probabilities(train_network(x, y, seed=s, params=params, progress=False)[0], x) for s in (5, 6)]
+    one = {**DEFAULT_ARCH, "members": 1}
+    singles = [torch_probabilities(train_network(x, y, seed=s, arch=one, params=params, progress=False)[0], x) for s in (5, 6)]
     net, history = train_network(x, y, seed=5, arch={**DEFAULT_ARCH, "members": 2}, params=params, progress=False)
     np.testing.assert_allclose(torch_probabilities(net, x), np.mean(singles, axis=0), atol=1e-6)
     assert len(history["loss"]) == history["epochs"]

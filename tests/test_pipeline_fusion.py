@@ -6,7 +6,7 @@ import pytest
 from dvsgrasp.pipeline import Fuser, PipelineConfig, WindowDecision, axis_mean
 
 
-def _w(k, angle, grasp="pinch", p=0.95, reliable=True):
+def _w(k, angle, grasp="pinch", p=0.98, reliable=True):
     scores = {"power": 0.05, "pinch": 0.05, "tripod": 0.05}
     if grasp:
         scores[grasp] = p

@@ -14,7 +14,7 @@ class FixedModel:
     def predict(self, x):
         x = np.asarray(x, dtype=np.float64).reshape(len(x), -1)
         m = x.mean(axis=1)
-        return np.stack([0.1 + 0 * m, 0.9 - 0 * m, 0.2 + m], axis=1).astype(np.float32)
+        return np.stack([0.1 + 0 * m, 0.98 - 0 * m, 0.2 + m], axis=1).astype(np.float32)
 
 
 def _bar_stream(n_windows=6, angle_deg=30.0, seed=0, n=2000):

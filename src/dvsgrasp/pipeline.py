@@ -85,7 +85,7 @@ class PipelineConfig:
     min_window_score: float = 0.5
     fuse_windows: int = 5
     min_windows: int = 3
-    min_confidence: float = 0.9
+    min_confidence: float = 0.95
     min_agreement: float = 0.6
     max_spread_deg: float = 5.0
     rearm_us: int | None = None

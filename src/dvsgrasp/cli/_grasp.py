@@ -64,7 +64,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("dataset_dir", type=Path, metavar="DATASET_DIR", help="benchmark directory with manifest.jsonl")
     p.add_argument("--out", type=Path, required=True, metavar="MODEL_DIR", help="model directory to write")
-    p.add_argument("--seed", type=int, default=0, help="training seed (default 0)")
+    p.add_argument("--seed", type=int, default=0, help="training seed (default 0); ensemble member k uses seed + k")
     p.add_argument(
         "--orientation",
         choices=("prst", "pca", "truth"),

@@ -34,7 +34,7 @@ from ._taxonomy import GRASPS
 __all__ = ["DEFAULT_ARCH", "build_network", "merge_members", "network_from_state", "onnx_graph", "export_onnx"]
 
 #: Channel widths of one head (c1, c2, c3) and its hidden dense width.
-DEFAULT_ARCH: Mapping[str, Any] = {"channels": (8, 16, 32), "hidden": 32, "dropout": 0.3, "size": 64, "batchnorm": True, "members": 1}
+DEFAULT_ARCH: Mapping[str, Any] = {"channels": (8, 16, 32), "hidden": 32, "dropout": 0.3, "size": 64, "batchnorm": True, "members": 3}
 
 
 def build_network(
