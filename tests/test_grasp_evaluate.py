@@ -38,6 +38,9 @@ def test_tables_and_figures(evaluated):
     assert set(sets["knn_k"]["seen"]) == {"1", "2", "3"}
     assert sets["n_train_windows"] == 3 * 2 * 4  # instance 0 of three seen classes, two poses, four windows
     assert not res["warnings"]
+    # tiny benchmark: seen bottle, pen, phone; unseen spoon (pinch+tripod, a seen set) and pan (power+tripod)
+    assert sets["exact_set_ceiling"] == {"seen": 1.0, "unseen": 1.0}
+    assert "Ceiling of the exact set" in (report / "grasp_sets.md").read_text()
 
 
 def test_html_report(evaluated):
@@ -49,6 +52,7 @@ def test_html_report(evaluated):
     page = index.read_text()
     assert "<table>" in page and "Table III" in page and "always tripod" in page
     assert 'src="grasp_confusion.png"' in page and 'href="table_iii.csv"' in page
+    assert "each the mean of 3 separately trained members" in page and "ceiling" in page
 
 
 def test_other_benchmark_is_flagged(evaluated, tmp_path):

@@ -256,7 +256,7 @@ def evaluate_grasp(
 
     results = {
         "model_dir": str(model_dir),
-        "model": {k: meta.get(k) for k in ("package_version", "thresholds", "input", "dataset", "split")},
+        "model": {k: meta.get(k) for k in ("package_version", "thresholds", "input", "arch", "dataset", "split")},
         "dataset": data.meta,
         "n_train_windows": len(train),
         "metrics": metrics,
@@ -283,10 +283,13 @@ def grasp_report_section(results: dict[str, Any]):
         return _pct(m[col][name][key])
 
     split = results["model"].get("split") or {}
+    members = int((results["model"].get("arch") or {}).get("members", 1))
     paragraphs = [
         "Grasp-type detection (paper Sec. II-C): each window's ROI is rotated back by the estimated orientation "
         f"(*{results['model'].get('input', {}).get('orientation', 'prst')}*), binned to 64 × 64 and scored by three "
-        "independent binary CNNs — power, pinch and tripod, each trained one-versus-all on the 15 seen classes. "
+        "independent binary CNNs — power, pinch and tripod, each trained one-versus-all on the 15 seen classes"
+        + (f" and each the mean of {members} separately trained members" if members > 1 else "")
+        + ". "
         "The baseline is a k-nearest-neighbour classifier on the same inputs (k = 2, the paper's best; k = 1..7 "
         "below), and a constant answer, *always tripod*.",
         f"Test columns: *seen* = {split.get('n_test_seen', '?')} windows of recordings training never used "
