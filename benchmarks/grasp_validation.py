@@ -1,7 +1,8 @@
 """Leave-classes-out validation of grasp-training choices, without touching the five unseen classes.
 
-    python benchmarks/grasp_validation.py data/benchmark --candidate base '{}' \
-        --candidate members3 '{"arch": {"members": 3}}' --seeds 0,1,2 [--folds 5] [--json out.json]
+    python benchmarks/grasp_validation.py data/benchmark --candidate base '{"arch": {"members": 1}}' \
+        --candidate strong_aug '{"arch": {"members": 1}, "params": {"scale_jitter": 0.2, "aspect_jitter": 0.25}}' \
+        --seeds 0,1,2 [--folds 5] [--json out.json]
 
 The unseen column of Table III is the test of generalisation to new objects, so it must not choose
 the training parameters. This script mimics it inside the 15 seen classes: the seen classes are dealt
@@ -10,7 +11,8 @@ fold a model is trained on the other classes' training instances (the ``instance
 tested on every window of the fold's classes (*pseudo-unseen*) and on the held-out instance of the
 others (*seen*). Each candidate is a JSON object with optional ``params`` (training parameters, see
 ``DEFAULT_TRAINING``) and ``arch`` (``DEFAULT_ARCH``). With several seeds it also reports the mean
-of the seeds' probabilities (a deep ensemble of separately trained models).
+of the seeds' probabilities (a deep ensemble of separately trained models: with one-member candidates
+and seeds s, s+1, ..., exactly what ``dvsgrasp train --seed s --members N`` ships).
 
 Numbers are window-weighted over the folds, in %. Cost: one training per candidate, fold and seed
 (about 70 s each for a one-member model on this 2-core machine).
