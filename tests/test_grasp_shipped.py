@@ -62,3 +62,24 @@ def test_shipped_model_runs_without_torch():
     )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0 and r.stdout.strip() == "ok", r.stderr
+
+
+@pytest.mark.real
+def test_evaluate_real_reports_orientation_and_grasp(pen_recording_path, tmp_path, capsys):
+    import json
+
+    from dvsgrasp.cli import main
+
+    assert main(["evaluate", "--real", str(pen_recording_path), "--report", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "decided grasp on" in out and "agree within 10°" in out
+    stem = pen_recording_path.stem
+    g = json.loads((tmp_path / "real_grasp.json").read_text())[stem]
+    assert 0 < g["n_reliable"] <= g["n_windows"] == 65
+    for clf in ("CNN3", "k-NN (k=2)"):
+        assert sum(g[clf]["argmax"].values()) == pytest.approx(1.0)
+        assert all(g[clf]["argmax_at_least_0.5"][k] <= g[clf]["argmax"][k] for k in GRASPS)
+    # a pen is pinch in Table I; the shipped model must keep saying so on most of this real recording
+    assert g["CNN3"]["argmax"]["pinch"] >= 0.8
+    page = (tmp_path / "index.html").read_text()
+    assert "the decided grasp" in page and "real_grasp.json" in page

@@ -63,22 +63,28 @@ def _table_ii(args: argparse.Namespace, report: Path) -> Any:
 
 def _real(args: argparse.Namespace, report: Path) -> Any:
     """Both estimators on real recordings; returns the report section."""
-    from ..evaluate import ReportSection, real_orientation
+    from ..evaluate import ReportSection, real_grasp, real_orientation
 
     summary = real_orientation(args.real, report, noise_dt_us=args.noise_filter)
     for name, s in summary.items():
         print(f"{name}: PRST and PCA agree within 10° on {100 * s['agree_filtered']:.1f} % of {s['n_windows']} "
               f"windows (no filter: {100 * s['agree_raw']:.1f} %)")
+    grasps = real_grasp(args.real, report, model_dir=args.model)
+    for name, g in grasps.items():
+        shares = ", ".join(f"{k} {100 * v:.1f} %" for k, v in g["CNN3"]["argmax"].items())
+        print(f"{name}: decided grasp on {g['n_reliable']} reliable windows: {shares}")
     figures = []
     for name in summary:
         figures += [(f"{name}_frames.png", f"{name}: windows with both axes"),
                     (f"{name}_angles.png", f"{name}: the angle of each window over time")]
     return ReportSection(
         title="Real DVS128 recordings (no ground truth)",
-        paragraphs=["PRST+NDIST and PCA on each window of 2000 events; how often they agree within 10°."],
-        markdown=["real_orientation.md"],
+        paragraphs=["PRST+NDIST and PCA on each window of 2000 events; how often they agree within 10°. "
+                    "Then the grasp heads on every window with a reliable orientation: the share decided as each "
+                    "grasp (no labels; a pen is pinch in Table I)."],
+        markdown=["real_orientation.md", "real_grasp.md"],
         figures=figures,
-        downloads=["real_orientation.json"] + [f"{n}_angles.csv" for n in summary],
+        downloads=["real_orientation.json", "real_grasp.json"] + [f"{n}_angles.csv" for n in summary],
     )
 
 

@@ -3,7 +3,7 @@
 - Table II (orientation): :func:`evaluate_orientation` (files + numbers), :func:`orientation_records` (every
   window of every benchmark recording under chosen window sizes and noise filters — reusable for other
   per-window evaluations), :func:`orientation_table`, and :func:`real_orientation` for the real recordings.
-- Table III (grasp type): :func:`evaluate_grasp`.
+- Table III (grasp type): :func:`evaluate_grasp`; :func:`real_grasp` for the real recordings.
 - The pipeline's abstention trade-off: :func:`evaluate_decisions`.
 - The report page: :func:`write_index` with one :class:`ReportSection` per table.
 
@@ -26,6 +26,7 @@ _LAZY = {
     "real_orientation": "_orientation",
     "evaluate_grasp": "_grasp",
     "grasp_report_section": "_grasp",
+    "real_grasp": "_grasp",
     "PAPER_TABLE_III": "_grasp",
     "evaluate_decisions": "_decisions",
     "decisions_report_section": "_decisions",

@@ -325,3 +325,70 @@ def grasp_report_section(results: dict[str, Any]):
         ],
         downloads=["table_iii.csv", "grasp_sets.csv", "grasp_knn_k.csv", "grasp_per_class.csv", "grasp_results.json"],
     )
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# the real recordings (no labels)
+
+
+def real_grasp(
+    paths: Sequence[str | Path],
+    out_dir: str | Path,
+    model_dir: str | Path | None = None,
+    n_events: int = 2000,
+) -> dict[str, Any]:
+    """The grasp heads on real recordings, which have no labels: how each file's windows are decided.
+
+    Every window of ``n_events`` is filtered (the pipeline's streaming background-activity filter), its
+    orientation estimated with the model's method; each window whose orientation is reliable is
+    back-rotated and scored by the CNN heads and by the model's k-NN. Per file, the share of those windows
+    whose arg-max grasp is power, pinch or tripod (the paper's decision) and the share whose arg-max head
+    also reaches 0.5 (what ``dvsgrasp run`` calls the window's grasp). Written to ``real_grasp.json``
+    and ``real_grasp.md`` in ``out_dir``. A person reads them against what the recording shows (the
+    jAER pen recordings: a pen, which Table I makes pinch).
+    """
+    from ..io import read_events
+    from ..orientation import estimate_orientation
+    from ..windows import BackgroundActivityFilter, count_windows
+    from ..grasp._input import grasp_input
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    model_dir = default_model_dir() if model_dir is None else Path(model_dir)
+    cnn = load_model(model_dir)
+    knn = load_model(model_dir, classifier="knn")
+    method = cnn.metadata.get("input", {}).get("orientation", "prst")
+    method = method if method in ("prst", "pca") else "prst"
+    summary: dict[str, Any] = {}
+    for path in paths:
+        rec = read_events(path)
+        ba = BackgroundActivityFilter(rec.sensor_size)
+        frames = []
+        n_windows = 0
+        for _, w in count_windows(rec.events, n_events):
+            n_windows += 1
+            used = ba(w)
+            o = estimate_orientation(used, rec.sensor_size, method=method, noise_filter=False)
+            if o.reliable:
+                frames.append(grasp_input(used, o.angle_deg, sensor_size=rec.sensor_size, **cnn.input_kwargs))
+        x = np.stack(frames) if frames else np.zeros((0, cnn.input_size, cnn.input_size), np.float32)
+        entry: dict[str, Any] = {"n_windows": n_windows, "n_reliable": len(x)}
+        for name, model in (("CNN3", cnn), ("k-NN (k=2)", knn)):
+            p = model.predict(x) if len(x) else np.zeros((0, len(GRASPS)), np.float32)
+            best = np.argmax(p, axis=1) if len(p) else np.zeros(0, int)
+            sure = p[np.arange(len(p)), best] >= 0.5 if len(p) else np.zeros(0, bool)
+            entry[name] = {
+                "argmax": {g: float(np.mean(best == i)) if len(p) else float("nan") for i, g in enumerate(GRASPS)},
+                "argmax_at_least_0.5": {g: float(np.mean((best == i) & sure)) if len(p) else float("nan")
+                                        for i, g in enumerate(GRASPS)},
+            }
+        summary[Path(path).stem] = entry
+    (out / "real_grasp.json").write_text(json.dumps(summary, indent=1) + "\n")
+    rows = [[stem, v["n_windows"], v["n_reliable"], n, *(_pct(v[n]["argmax"][g]) for g in GRASPS)]
+            for stem, v in summary.items() for n in ("CNN3", "k-NN (k=2)")]
+    (out / "real_grasp.md").write_text(
+        "# Real recordings: the decided grasp (arg-max head), % of the windows with a reliable orientation\n\n"
+        "No labels: read the shares against what the recording shows (a pen is *pinch* in Table I).\n\n"
+        + _md_table(["recording", "windows", "reliable", "classifier", *GRASPS], rows)
+    )
+    return summary
