@@ -129,7 +129,7 @@ def test_ensemble_is_the_mean_of_its_separately_trained_members(tiny, tmp_path):
     out = tmp_path / "ens"
     meta = train_model(root, out, seed=3, orientation="truth", params={**TINY_PARAMS, "sample_budget": 400},
                        arch={"members": 2}, progress=False)
-    assert meta["arch"]["members"] == 2
+    assert meta["arch"]["members"] == 2 and meta["training"]["member_seeds"] == [3, 4]
     p_onnx = load_model(out).predict(data.inputs[:16])
     assert p_onnx.shape == (16, 3)
     np.testing.assert_allclose(p_onnx, torch_probabilities(load_network(out), data.inputs[:16]), atol=1e-5, rtol=0)

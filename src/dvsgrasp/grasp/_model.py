@@ -33,7 +33,8 @@ from ._taxonomy import GRASPS
 
 __all__ = ["DEFAULT_ARCH", "build_network", "merge_members", "network_from_state", "onnx_graph", "export_onnx"]
 
-#: Channel widths of one head (c1, c2, c3) and its hidden dense width.
+#: Channel widths of one head (c1, c2, c3), its hidden dense width, and the ensemble members per head (3: chosen by
+#: leave-classes-out validation, docs/grasp.md).
 DEFAULT_ARCH: Mapping[str, Any] = {"channels": (8, 16, 32), "hidden": 32, "dropout": 0.3, "size": 64, "batchnorm": True, "members": 3}
 
 

@@ -358,6 +358,7 @@ def train_model(
         "arch": {k: (list(v) if isinstance(v, tuple) else v) for k, v in a.items()},
         "training": {
             "seed": int(seed),
+            "member_seeds": [int(seed) + k for k in range(int(a.get("members", 1)))],
             **{k: v for k, v in p.items() if not k.startswith("knn")},
             "epochs": history["epochs"],
             "steps": history["steps"],
