@@ -11,9 +11,7 @@ beside the line. The public API is gathered here; submodules are imported on fir
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
-
+from ._lazy import lazy_loader
 from ._version import __version__
 from .errors import (
     CorruptDataError,
@@ -23,7 +21,14 @@ from .errors import (
     ModelError,
     TruncatedDataWarning,
 )
-from .events import EVENT_DTYPE, Recording, as_events, make_events, summarize, validate_events
+from .events import (
+    EVENT_DTYPE,
+    Recording,
+    as_events,
+    make_events,
+    summarize,
+    validate_events,
+)
 
 # public name -> submodule that defines it (imported lazily, on first attribute access)
 _LAZY = {
@@ -74,14 +79,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str) -> Any:
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module 'dvsgrasp' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(__all__)
+__getattr__, __dir__ = lazy_loader(__name__, _LAZY, globals(), __all__)

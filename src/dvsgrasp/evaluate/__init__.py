@@ -12,8 +12,7 @@ Names are imported on first use, so that importing this package stays light.
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from .._lazy import lazy_loader
 
 _LAZY = {
     "OrientationConfig": "_orientation",
@@ -37,14 +36,4 @@ _LAZY = {
 __all__ = list(_LAZY)
 
 
-def __getattr__(name: str) -> Any:
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module 'dvsgrasp.evaluate' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(__all__)
+__getattr__, __dir__ = lazy_loader(__name__, _LAZY, globals(), __all__)
