@@ -98,14 +98,14 @@ def test_ensemble_members_are_independent_and_averaged():
     with torch.no_grad():
         logits = net(x)
         assert logits.shape == (5, 9)
-        by_member = torch.sigmoid(logits).view(5, 3, 3)
+        by_member = torch.sigmoid(logits.double()).view(5, 3, 3)
         torch.testing.assert_close(net.probabilities(x), by_member.mean(1))
         assert not torch.allclose(by_member[:, 0], by_member[:, 1])  # own initialisation each
         # one frame per member (training) equals the shared frame when the frames are the same
         torch.testing.assert_close(net(x.expand(-1, 3, -1, -1)), logits)
         for prm in net.parameters():  # the first third of every layer's channels is member 0
             prm[: prm.shape[0] // 3] += 0.5
-        after = torch.sigmoid(net(x)).view(5, 3, 3)
+        after = torch.sigmoid(net(x).double()).view(5, 3, 3)
     assert not torch.allclose(by_member[:, 0], after[:, 0])
     torch.testing.assert_close(by_member[:, 1:], after[:, 1:])
     with pytest.raises(ValueError):
@@ -135,6 +135,26 @@ def test_ensemble_is_the_mean_of_its_separately_trained_members(tiny, tmp_path):
     np.testing.assert_allclose(p_onnx, torch_probabilities(load_network(out), data.inputs[:16]), atol=1e-5, rtol=0)
 
 
+def test_confident_heads_do_not_tie(tmp_path):
+    # Logits 20 (power) and 25 (tripod) are both 1.0 as float32 probabilities, so the arg-max would take
+    # power by column order. The graph's float64 sigmoid keeps them apart.
+    import onnx
+    import onnxruntime as ort
+    import torch
+
+    from dvsgrasp.grasp._model import build_network, onnx_graph
+
+    net = build_network(members=1).eval()
+    with torch.no_grad():
+        net.classifier.out.weight.zero_()
+        net.classifier.out.bias.copy_(torch.tensor([20.0, -5.0, 25.0]))
+    assert torch.sigmoid(torch.tensor([20.0, 25.0])).tolist() == [1.0, 1.0]  # the float32 tie
+    path = tmp_path / "m.onnx"
+    onnx.save(onnx_graph(net.state_dict()), str(path))
+    p = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"]).run(None, {"input": np.zeros((1, 1, 64, 64), np.float32)})[0]
+    assert p.dtype == np.float64 and p[0, 0] < p[0, 2] < 1.0 and int(np.argmax(p[0])) == GRASPS.index("tripod")
+
+
 def _real_windows(path: Path, n: int = 8) -> np.ndarray:
     rec = dvsgrasp.read_events(path)
     ev = rec.events
@@ -153,7 +173,7 @@ def test_onnx_matches_torch_on_real_windows(tiny, pen_recording_path):
     assert x.shape == (8, 64, 64) and x.any()
     p_torch = torch_probabilities(load_network(out), x)
     p_onnx = load_model(out).predict(x)
-    assert p_onnx.dtype == np.float32 and p_onnx.shape == (8, 3)
+    assert p_onnx.dtype == np.float64 and p_onnx.shape == (8, 3)
     np.testing.assert_allclose(p_onnx, p_torch, atol=1e-5, rtol=0)
     # one window at a time (the pipeline's call) gives the same numbers
     np.testing.assert_allclose(load_model(out).predict(x[3][None]), p_onnx[3:4], atol=1e-6)

@@ -57,7 +57,7 @@ def test_shipped_model_runs_without_torch():
         "import numpy as np, dvsgrasp\n"
         "m = dvsgrasp.load_model()\n"
         "p = m.predict(np.zeros((64, 64), np.float32)[None])\n"
-        "assert p.shape == (1, 3) and p.dtype == np.float32 and ((p >= 0) & (p <= 1)).all()\n"
+        "assert p.shape == (1, 3) and p.dtype == np.float64 and ((p >= 0) & (p <= 1)).all()\n"
         "print('ok')\n"
     )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)

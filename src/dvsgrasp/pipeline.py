@@ -121,7 +121,12 @@ class WindowDecision:
     confidence: float
 
     def to_json(self) -> dict[str, Any]:
-        return asdict(self)
+        # Rounded for reading only; the fuser works on the full values, in which two confident heads
+        # (1 − 1e-9 and 1 − 1e-12) still differ.
+        d = asdict(self)
+        d["scores"] = {g: round(v, 6) for g, v in self.scores.items()}
+        d["confidence"] = round(self.confidence, 6)
+        return d
 
 
 @dataclass(frozen=True)
@@ -307,7 +312,7 @@ class Pipeline:
         if orient.reliable:
             x = grasp_input(used, orient.angle_deg, sensor_size=self.sensor_size, **self._input_kwargs)
             probs = np.asarray(self.model.predict(x[None]), dtype=float)[0]
-            scores = {g: round(float(p), 6) for g, p in zip(GRASPS, probs)}
+            scores = {g: float(p) for g, p in zip(GRASPS, probs)}  # full precision: see to_json
             best = int(np.argmax(probs))
             confidence = float(probs[best])
             if confidence >= cfg.min_window_score:
@@ -322,7 +327,7 @@ class Pipeline:
             reliable=bool(orient.reliable),
             grasp=grasp,
             scores=scores,
-            confidence=round(confidence, 6),
+            confidence=confidence,
         )
 
     # ---- streaming ----------------------------------------------------------------------------------------

@@ -59,7 +59,7 @@ class GraspModel:
         return {"size": self.input_size, "scale": inp.get("scale", "sensor"), "roi_fraction": inp.get("roi_fraction", 0.98)}
 
     def predict(self, inputs: Any) -> np.ndarray:  # pragma: no cover - abstract
-        """Scores ``(n, 3)`` float32 in [0, 1] for ``inputs`` of shape ``(n, 64, 64)`` (or one ``(64, 64)`` frame)."""
+        """Scores ``(n, 3)`` in [0, 1] (float64 for the CNNs, float32 for k-NN) for ``inputs`` of shape ``(n, 64, 64)`` (or one ``(64, 64)`` frame)."""
         raise NotImplementedError
 
     def predict_sets(self, inputs: Any) -> np.ndarray:

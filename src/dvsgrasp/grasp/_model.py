@@ -126,7 +126,7 @@ def build_network(
             return self.classifier(self.features(x)).flatten(1)
 
         def probabilities(self, x: torch.Tensor) -> torch.Tensor:
-            p = torch.sigmoid(self.forward(x))
+            p = torch.sigmoid(self.forward(x).double())  # float64, as the ONNX graph (no ties at 1.0)
             return p.view(len(p), m, len(GRASPS)).mean(1)
 
     return GraspNet()
@@ -164,7 +164,7 @@ def onnx_graph(state: Mapping[str, Any], size: int = 64, opset: int = 17):
     """The network of ``state`` (a ``state_dict`` of :func:`build_network`) as an ONNX model, sigmoid included.
 
     Built node by node with :mod:`onnx.helper` from the weights (numpy), not through torch's exporter:
-    the graph is six standard operators (Conv, Relu, MaxPool, Flatten, Sigmoid) that any onnxruntime
+    the graph is a few standard operators (Conv, Relu, MaxPool, Flatten, Cast, Sigmoid) that any onnxruntime
     runs, and the export does not depend on which torch exporter a given torch version ships.
     Input ``input`` (n, 1, size, size) float32 → output ``probabilities`` (n, 3). An ensemble's
     members (their number read off the output layer) all read the one input channel — the first
@@ -215,12 +215,15 @@ def onnx_graph(state: Mapping[str, Any], size: int = 64, opset: int = 17):
             nodes.append(helper.make_node("MaxPool", [x], [f"pool{i}"], kernel_shape=[2, 2], strides=[2, 2]))
             x = f"pool{i}"
     nodes.append(helper.make_node("Flatten", [x], ["logits"], axis=1))
+    # The sigmoid runs in float64: in float32 it is exactly 1.0 for every logit above ~17, so two confident
+    # heads would tie and the arg-max would fall to the first head (power) by position alone.
+    nodes.append(helper.make_node("Cast", ["logits"], ["logits64"], to=TensorProto.DOUBLE))
     if members == 1:
-        nodes.append(helper.make_node("Sigmoid", ["logits"], ["probabilities"]))
+        nodes.append(helper.make_node("Sigmoid", ["logits64"], ["probabilities"]))
     else:
         inits.append(numpy_helper.from_array(np.array([0, members, len(GRASPS)], dtype=np.int64), "member_shape"))
         nodes += [
-            helper.make_node("Sigmoid", ["logits"], ["member_probabilities"]),
+            helper.make_node("Sigmoid", ["logits64"], ["member_probabilities"]),
             helper.make_node("Reshape", ["member_probabilities", "member_shape"], ["by_member"]),
             helper.make_node("ReduceMean", ["by_member"], ["probabilities"], axes=[1], keepdims=0),
         ]
@@ -228,7 +231,7 @@ def onnx_graph(state: Mapping[str, Any], size: int = 64, opset: int = 17):
         nodes,
         "dvsgrasp_cnn3",
         [helper.make_tensor_value_info("input", TensorProto.FLOAT, ["n", 1, size, size])],
-        [helper.make_tensor_value_info("probabilities", TensorProto.FLOAT, ["n", len(GRASPS)])],
+        [helper.make_tensor_value_info("probabilities", TensorProto.DOUBLE, ["n", len(GRASPS)])],
         initializer=inits,
     )
     model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", opset)], producer_name="dvsgrasp")

@@ -97,12 +97,17 @@ class OnnxGraspModel(GraspModel):
         self.path = Path(onnx_path)
 
     def predict(self, inputs: Any) -> np.ndarray:
-        """Probabilities ``(n, 3)`` float32, columns power, pinch, tripod, for ``(n, 64, 64)`` inputs."""
+        """Probabilities ``(n, 3)`` float64, columns power, pinch, tripod, for ``(n, 64, 64)`` inputs.
+
+        float64 because a confident head's probability is 1 − 1e-9, not 1.0: ties between confident
+        heads (which ``argmax`` would settle by column order) stay apart. Models exported before the
+        graph computed its sigmoid in float64 give float32 values, returned as float64.
+        """
         x = as_input_batch(inputs, self.input_size)
         if len(x) == 0:
-            return np.zeros((0, len(GRASPS)), dtype=np.float32)
+            return np.zeros((0, len(GRASPS)), dtype=np.float64)
         (p,) = self._session.run([self._out], {self._in: x[:, None]})
-        return np.asarray(p, dtype=np.float32).reshape(len(x), len(GRASPS))
+        return np.asarray(p, dtype=np.float64).reshape(len(x), len(GRASPS))
 
 
 def _load_knn(model_dir: Path, meta: Mapping[str, Any], k: int | None) -> KnnGraspModel:
@@ -141,7 +146,7 @@ def load_model(path: str | Path | None = None, classifier: str = "cnn", k: int |
     Returns
     -------
     GraspModel
-        ``.predict(inputs) -> (n, 3)`` float32 scores in :data:`GRASPS` order, ``.thresholds``, ``.metadata``.
+        ``.predict(inputs) -> (n, 3)`` scores in :data:`GRASPS` order (float64 for the CNNs), ``.thresholds``, ``.metadata``.
 
     Raises
     ------

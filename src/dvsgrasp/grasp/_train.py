@@ -253,7 +253,7 @@ def _train_one(inputs, targets, seed: int, arch: Mapping[str, Any], params: Mapp
 
 
 def torch_probabilities(net, inputs: np.ndarray, batch: int = 512) -> np.ndarray:
-    """The torch path's probabilities ``(n, 3)`` float32 (for parity checks and evaluation without ONNX)."""
+    """The torch path's probabilities ``(n, 3)`` float64 (for parity checks and evaluation without ONNX)."""
     import torch
 
     x = np.ascontiguousarray(inputs, dtype=np.float32)
@@ -261,7 +261,7 @@ def torch_probabilities(net, inputs: np.ndarray, batch: int = 512) -> np.ndarray
     with torch.no_grad():
         for s in range(0, len(x), batch):
             out.append(net.probabilities(torch.from_numpy(x[s : s + batch, None])).numpy())
-    return np.concatenate(out) if out else np.zeros((0, len(GRASPS)), dtype=np.float32)
+    return np.concatenate(out) if out else np.zeros((0, len(GRASPS)), dtype=np.float64)
 
 
 def _knn_reference(data: GraspData, per_class: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
