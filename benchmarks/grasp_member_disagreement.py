@@ -41,7 +41,7 @@ def main() -> int:
     for col in ("test_seen", "test_unseen"):
         sub = data.subset(masks[col])
         with torch.no_grad():
-            parts = [torch.sigmoid(net(torch.from_numpy(np.ascontiguousarray(sub.inputs[s : s + 512], np.float32)[:, None])))
+            parts = [torch.sigmoid(net(torch.from_numpy(np.ascontiguousarray(sub.inputs[s : s + 512], np.float32)[:, None])).double())
                      for s in range(0, len(sub), 512)]
         pm = torch.cat(parts).view(len(sub), members, len(GRASPS)).numpy()
         p = pm.mean(1)
