@@ -17,7 +17,8 @@ def register(sub: Any) -> None:
         description=(
             "Evaluate on a benchmark folder (manifest.jsonl) and write tables (Markdown + CSV), figures (PNG) "
             "and index.html into --report. Table II: orientation within ±10°, PRST+NDIST and PCA. With --real, "
-            "also run both estimators on real recordings (no ground truth: agreement, angle over time, frames)."
+            "also run both estimators and the grasp heads on real recordings (no ground truth: agreement, angle over "
+            "time, frames, and the share of windows decided as each grasp)."
         ),
     )
     p.add_argument("dataset", nargs="?", metavar="DATASET_DIR", help="benchmark folder (with manifest.jsonl)")

@@ -25,6 +25,12 @@ def _config(args: argparse.Namespace) -> Any:
                           rearm_us=None if rearm is None else int(rearm * 1e6))
 
 
+def _add_out_and_real(p: argparse.ArgumentParser, default_out: str) -> None:
+    """``--out`` (the report folder) and ``--real`` (extra real recordings) of ``demo`` and ``bench``."""
+    p.add_argument("--out", default=default_out, help=f"output folder (default ./{default_out})")
+    p.add_argument("--real", metavar="PATH", help="a real recording, or a folder of them")
+
+
 def _add_model_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--classifier", choices=("cnn", "knn"), default="cnn", help="grasp classifier")
     p.add_argument("--model", metavar="MODEL_DIR", help="model directory (default: the shipped model)")
@@ -170,8 +176,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description="Simulate a few household objects, run the pipeline on them (and on the real "
                        "DVS128 pen recordings when ../shared/data/real or --real is present), print the decisions and "
                        "the hand commands, and write a report.")
-    p.add_argument("--out", default="dvsgrasp-demo", help="output folder (default ./dvsgrasp-demo)")
-    p.add_argument("--real", metavar="PATH", help="a real recording, or a folder of them")
+    _add_out_and_real(p, "dvsgrasp-demo")
     p.add_argument("--seed", type=int, default=0)
     _add_model_args(p)
     p.set_defaults(func=cmd_demo)
@@ -180,8 +185,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description="Time the pipeline on one core, stage by stage and end to end, on simulated "
                        "windows and on the real DVS128 pen recordings when found, side by side with a straightforward "
                        "reference implementation; writes bench.md, bench.json and bench.png.")
-    p.add_argument("--out", default="dvsgrasp-bench", help="output folder (default ./dvsgrasp-bench)")
-    p.add_argument("--real", metavar="PATH", help="a real recording, or a folder of them")
+    _add_out_and_real(p, "dvsgrasp-bench")
     p.add_argument("--repeat", type=positive_int, default=3, help="passes over the windows (default 3)")
     p.add_argument("--no-reference", action="store_true", help="skip the (slow) reference implementation")
     _add_model_args(p)
