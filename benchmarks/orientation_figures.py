@@ -7,8 +7,8 @@ Usage::
 - ``orientation_prst_steps_pen.png``: PRST+NDIST step by step (ROI frame, I_s with the candidate axes, S(θ),
   the chosen mirror matrix) on a window of the real DVS128 pen;
 - ``orientation_prst_steps_shape.png``: the same on an analytic can outline (two symmetry axes) at 25°;
-- ``orientation_real_<recording>_frames.png`` / ``_angles.png``: both estimators on the real recordings
-  (from :func:`dvsgrasp.evaluate.real_orientation`);
+- ``real_<recording>.png``: every estimator against the labels of the real recordings (``labels/real``, from
+  :func:`dvsgrasp.evaluate.real_results`), and ``real.md``, their table;
 - with ``--report`` (a folder written by ``dvsgrasp evaluate``): copies of its Table II bar chart and the
   tolerance and window-size curves, as ``orientation_table_ii.png``, ``orientation_tolerance.png``,
   ``orientation_window_size.png``.
@@ -26,14 +26,15 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-from dvsgrasp.evaluate import real_orientation  # noqa: E402
+from dvsgrasp.evaluate import real_results, write_real_report  # noqa: E402
+from dvsgrasp.labels import default_real_dir  # noqa: E402
 from dvsgrasp.io import read_events  # noqa: E402
 from dvsgrasp.orientation import estimate_orientation  # noqa: E402
 from dvsgrasp.viz import prst_diagnostics_figure  # noqa: E402
 from dvsgrasp.windows import BackgroundActivityFilter, count_windows  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-REAL = ROOT / ".." / "shared" / "data" / "real" / "colleenpamchen_jAER"
+REAL = default_real_dir()
 
 
 def main(argv=None) -> int:
@@ -44,7 +45,7 @@ def main(argv=None) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
 
-    pen = REAL / "DVS128-2017-03-21-short.aedat"
+    pen = REAL / "colleenpamchen_jAER" / "DVS128-2017-03-21-short.aedat"
     if pen.is_file():
         rec = read_events(pen)
         ba = BackgroundActivityFilter(rec.sensor_size)
@@ -56,10 +57,9 @@ def main(argv=None) -> int:
                 fig.savefig(out / "orientation_prst_steps_pen.png", dpi=80)
                 break
         with tempfile.TemporaryDirectory() as tmp:
-            real_orientation(sorted(REAL.glob("*.aedat")), tmp)
-            for png in Path(tmp).glob("*.png"):
-                shutil.copy(png, out / f"orientation_real_{png.name}")
-            shutil.copy(Path(tmp) / "real_orientation.md", out / "orientation_real.md")
+            figures = write_real_report(real_results([ROOT / "labels" / "real"], data_dir=REAL), tmp)
+            for name in figures + ["real.md"]:
+                shutil.copy(Path(tmp) / name, out / name)
 
     sys.path.insert(0, str(ROOT / "tests"))
     from test_orientation_shapes import shape_events

@@ -65,21 +65,20 @@ def test_shipped_model_runs_without_torch():
 
 
 @pytest.mark.real
-def test_evaluate_real_reports_orientation_and_grasp(pen_recording_path, tmp_path, capsys):
+def test_evaluate_real_scores_the_heads_on_the_labelled_short_pen(real_dir, tmp_path, capsys):
     import json
+    from pathlib import Path
 
     from dvsgrasp.cli import main
 
-    assert main(["evaluate", "--real", str(pen_recording_path), "--report", str(tmp_path)]) == 0
-    out = capsys.readouterr().out
-    assert "decided grasp on" in out and "agree within 10°" in out
-    stem = pen_recording_path.stem
-    g = json.loads((tmp_path / "real_grasp.json").read_text())[stem]
-    assert 0 < g["n_reliable"] <= g["n_windows"] == 65
-    for clf in ("CNN3", "k-NN (k=2)"):
-        assert sum(g[clf]["argmax"].values()) == pytest.approx(1.0)
-        assert all(g[clf]["argmax_at_least_0.5"][k] <= g[clf]["argmax"][k] for k in GRASPS)
+    labels = Path(__file__).resolve().parents[1] / "labels" / "real" / "DVS128-2017-03-21-short.json"
+    assert main(["evaluate", "--real", str(labels), "--data", str(real_dir), "--report", str(tmp_path)]) == 0
+    assert "62 labelled windows" in capsys.readouterr().out
+    (f,) = json.loads((tmp_path / "real.json").read_text())["files"]
+    g = f["grasp"]
+    assert 0 < g["n_scored"] <= f["n_labelled"] == 62 and sum(g["decided"].values()) == pytest.approx(1.0)
     # a pen is pinch in Table I; the shipped model must keep saying so on most of this real recording
-    assert g["CNN3"]["argmax"]["pinch"] >= 0.8
+    assert g["applicable"] >= 0.8 and g["decided"]["pinch"] == g["applicable"]
+    assert f["command"]["verdict"] == "right" and f["command"]["grasp"] == "pinch"
     page = (tmp_path / "index.html").read_text()
-    assert "the decided grasp" in page and "real_grasp.json" in page
+    assert "Real recordings" in page and "real.json" in page

@@ -19,7 +19,7 @@ from typing import Sequence
 from .._version import __version__
 from ..errors import DvsGraspError
 
-_COMMAND_MODULES = ("_io", "_synth", "_orient", "_run", "_grasp", "_evaluate")
+_COMMAND_MODULES = ("_io", "_synth", "_orient", "_run", "_grasp", "_label", "_evaluate")
 
 
 def build_parser() -> argparse.ArgumentParser:

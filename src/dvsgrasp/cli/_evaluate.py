@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from ..errors import DvsGraspError
-from ._types import nonnegative_int, positive_int, window_size
+from ._types import add_layout_args, layout_kwargs, nonnegative_int, positive_int, window_size
 
 
 def register(sub: Any) -> None:
@@ -17,8 +17,9 @@ def register(sub: Any) -> None:
         description=(
             "Evaluate on a benchmark folder (manifest.jsonl) and write tables (Markdown + CSV), figures (PNG) "
             "and index.html into --report. Table II: orientation within ±10°, PRST+NDIST and PCA. With --real, "
-            "also run both estimators and the grasp heads on real recordings (no ground truth: agreement, angle over "
-            "time, frames, and the share of windows decided as each grasp)."
+            "judge on real recordings: label files (dvsgrasp label) give every orientation method's accuracy, "
+            "the grasp heads' applicable and exact-set shares and the pipeline's command per file; every recording "
+            "(labelled or not) gets the label-free checks (rotation equivariance, jumps between windows)."
         ),
     )
     p.add_argument("dataset", nargs="?", metavar="DATASET_DIR", help="benchmark folder (with manifest.jsonl)")
@@ -35,8 +36,12 @@ def register(sub: Any) -> None:
     p.add_argument("--no-noise-ablation", action="store_true", help="skip the with/without-filter comparison")
     p.add_argument("--ablation", action="store_true",
                    help="Table II: also run PRST+NDIST from the paper as written to the defaults, step by step")
-    p.add_argument("--real", nargs="+", metavar="FILE", help="real recordings to run both estimators on")
+    p.add_argument("--real", nargs="+", metavar="FILE",
+                   help="label files (.json, or folders of them) and/or real recordings")
+    p.add_argument("--data", metavar="DIR",
+                   help="where label files find their recordings (default $DVSGRASP_REAL_DATA or ../shared/data/real)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_layout_args(p)
     p.set_defaults(func=cmd_evaluate)
 
 
@@ -63,30 +68,27 @@ def _table_ii(args: argparse.Namespace, report: Path) -> Any:
 
 
 def _real(args: argparse.Namespace, report: Path) -> Any:
-    """Both estimators on real recordings; returns the report section."""
-    from ..evaluate import ReportSection, real_grasp, real_orientation
+    """Every orientation method, the grasp heads and the pipeline on real recordings; returns the report section."""
+    from ..evaluate._real import real_report_section, real_results, write_real_report
 
-    summary = real_orientation(args.real, report, noise_dt_us=args.noise_filter)
-    for name, s in summary.items():
-        print(f"{name}: PRST and PCA agree within 10° on {100 * s['agree_filtered']:.1f} % of {s['n_windows']} "
-              f"windows (no filter: {100 * s['agree_raw']:.1f} %)")
-    grasps = real_grasp(args.real, report, model_dir=args.model)
-    for name, g in grasps.items():
-        shares = ", ".join(f"{k} {100 * v:.1f} %" for k, v in g["CNN3"]["argmax"].items())
-        print(f"{name}: decided grasp on {g['n_reliable']} reliable windows: {shares}")
-    figures = []
-    for name in summary:
-        figures += [(f"{name}_frames.png", f"{name}: windows with both axes"),
-                    (f"{name}_angles.png", f"{name}: the angle of each window over time")]
-    return ReportSection(
-        title="Real DVS128 recordings (no ground truth)",
-        paragraphs=["PRST+NDIST and PCA on each window of 2000 events; how often they agree within 10°. "
-                    "Then the grasp heads on every window with a reliable orientation: the share decided as each "
-                    "grasp (no labels; a pen is pinch in Table I)."],
-        markdown=["real_orientation.md", "real_grasp.md"],
-        figures=figures,
-        downloads=["real_orientation.json", "real_grasp.json"] + [f"{n}_angles.csv" for n in summary],
-    )
+    res = real_results(args.real, model_dir=args.model, data_dir=args.data, layout=layout_kwargs(args))
+    figures = write_real_report(res, report)
+    for f in res["files"]:
+        o = f["orientation"]
+        if f.get("n_labelled"):
+            acc = ", ".join(f"{m} {100 * o[m]['accuracy']:.1f} % (committed {100 * (o[m]['accuracy_committed'] or 0):.1f}, "
+                            f"coverage {100 * o[m]['coverage']:.1f})" for m in o)
+            print(f"{f['file']}: {f['n_labelled']} labelled windows; within ±10°: {acc}; grasp applicable "
+                  f"{100 * f['grasp'].get('applicable', float('nan')):.1f} %; command: {f['command']['verdict']}")
+        else:
+            eq = ", ".join(f"{m} {100 * o[m]['equivariance']:.1f} %" for m in o if o[m]["equivariance"] is not None)
+            print(f"{f['file']}: {f['n_windows']} windows, no labels; equivariance {eq or '--'}; "
+                  f"command: {f['command']['verdict']}")
+    for m, o in res["overall"]["orientation"].items():
+        if "accuracy" in o:
+            print(f"overall {m}: {100 * o['accuracy']:.2f} % of {o['n_labelled']} labelled windows within ±10° "
+                  f"(coverage {100 * o['coverage']:.1f} %); equivariance {100 * (o['equivariance'] or 0):.1f} %")
+    return real_report_section(res, figures)
 
 
 def _table_iii(args: argparse.Namespace, report: Path) -> Any:

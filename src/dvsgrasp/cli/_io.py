@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import DvsGraspError
-from ._types import positive_float, positive_int
+from ._types import add_layout_args, layout_kwargs, positive_float, positive_int
 
 SUMMARY_KEYS = ("format", "width", "height", "n_events", "t_first_us", "t_last_us",
                 "x_min", "x_max", "y_min", "y_max", "n_on")
@@ -25,6 +25,7 @@ def register(sub: Any) -> None:
     p.add_argument("file", help="event file (aedat, aedat4, raw, dat, bin, es, csv/txt, npz, h5)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--format", choices=FORMATS, help="force the format instead of detecting it")
+    add_layout_args(p)
     p.set_defaults(func=cmd_info)
 
     s = sub.add_parser("show", help="render a window of events as a PNG (or consecutive windows as a GIF)",
@@ -37,17 +38,19 @@ def register(sub: Any) -> None:
     s.add_argument("--frames", type=positive_int, default=20, help="windows in the GIF (default 20)")
     s.add_argument("--fps", type=positive_float, default=10.0, help="GIF frames per second (default 10)")
     s.add_argument("--format", choices=FORMATS, help="force the format instead of detecting it")
+    add_layout_args(s)
     s.set_defaults(func=cmd_show)
 
 
-def summarize_file(path: str, format: str | None = None) -> dict[str, Any]:
-    """The :func:`dvsgrasp.summarize` keys for a whole file, computed chunk by chunk."""
+def summarize_file(path: str, format: str | None = None, **layout: Any) -> dict[str, Any]:
+    """The :func:`dvsgrasp.summarize` keys for a whole file, computed chunk by chunk (``layout``: the read options
+    of a bare ``.npy`` array)."""
     from ..io import iter_chunks, read_events
 
     out: dict[str, Any] = {k: None for k in SUMMARY_KEYS}
     n = n_on = 0
     first = None
-    for rec in iter_chunks(path, 1 << 20, format):
+    for rec in iter_chunks(path, 1 << 20, format, **layout):
         s = rec.summary()
         if first is None:
             first = rec
@@ -62,7 +65,7 @@ def summarize_file(path: str, format: str | None = None) -> dict[str, Any]:
         n += s["n_events"]
         n_on += s["n_on"]
     if first is None:  # no events: the header still says what the file is
-        rec = read_events(path, format)
+        rec = read_events(path, format, **layout)
         out.update({"format": rec.format, "width": rec.width, "height": rec.height})
         meta = rec.meta
     else:
@@ -78,7 +81,7 @@ def summarize_file(path: str, format: str | None = None) -> dict[str, Any]:
 
 
 def cmd_info(args: argparse.Namespace) -> int:
-    info = summarize_file(args.file, args.format)
+    info = summarize_file(args.file, args.format, **layout_kwargs(args))
     if args.json:
         print(json.dumps(info))
         return 0
@@ -124,7 +127,7 @@ def cmd_show(args: argparse.Namespace) -> int:
         raise DvsGraspError(f"--frames must be >= 1, got {args.frames}")
     picked = []
     count = 0
-    for rec in iter_windows(args.file, args.window, args.format, partial=True):
+    for rec in iter_windows(args.file, args.window, args.format, partial=True, **layout_kwargs(args)):
         k = rec.meta["window"]
         count = k + 1
         if k >= args.index:

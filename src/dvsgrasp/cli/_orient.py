@@ -8,7 +8,7 @@ from dataclasses import replace
 from typing import Any, Iterator
 
 from ..errors import DvsGraspError
-from ._types import nonnegative_int
+from ._types import add_layout_args, layout_kwargs, nonnegative_int
 
 
 def register(sub: Any) -> None:
@@ -39,6 +39,7 @@ def register(sub: Any) -> None:
     p.add_argument("--diagnostics", action="store_true", help="with --json: add S(θ), candidates, W_D, edge check")
     p.add_argument("--partial", action="store_true", help="also the last, shorter window")
     p.add_argument("--format", help="force the input format instead of detecting it")
+    add_layout_args(p)
     p.set_defaults(func=cmd_orient)
 
 
@@ -51,10 +52,12 @@ def orient_file(
     partial: bool = False,
     format: str | None = None,
     duration_us: int | None = None,
+    layout: dict[str, Any] | None = None,
 ) -> Iterator[tuple[Any, Any]]:
     """``(window Recording, OrientationResult)`` for every window of a file, the noise filter's memory
     spanning windows (as in the pipeline). Windows of ``n_events`` events, or of ``duration_us`` µs when given
-    (empty time windows are skipped; ``meta["window"]`` keeps each window's index)."""
+    (empty time windows are skipped; ``meta["window"]`` keeps each window's index). ``layout``: the read options
+    of a bare ``.npy`` array."""
     from ..io import iter_windows
     from ..orientation import estimate_orientation
     from ..windows import BackgroundActivityFilter
@@ -64,14 +67,14 @@ def orient_file(
         from ..io import read_events
         from ..windows import time_windows
 
-        whole = read_events(path, format)
+        whole = read_events(path, format, **(layout or {}))
         source = (
             replace(whole, events=w, meta={**whole.meta, "window": k})
             for k, w in time_windows(whole, duration_us, partial=partial)
             if len(w)
         )
     else:
-        source = iter_windows(path, n_events, format, partial=partial)
+        source = iter_windows(path, n_events, format, partial=partial, **(layout or {}))
     for rec in source:
         if ba is None and noise_dt_us > 0:
             ba = BackgroundActivityFilter(rec.sensor_size, noise_dt_us)
@@ -86,7 +89,7 @@ def cmd_orient(args: argparse.Namespace) -> int:
     for path in args.files:
         for i, (rec, res) in enumerate(orient_file(
             path, args.window, args.method, args.noise_filter, not args.no_refine, args.partial, args.format,
-            args.duration,
+            args.duration, layout_kwargs(args),
         )):
             if i == 0 and not args.json:
                 print(f"{path}:")

@@ -8,7 +8,7 @@ import sys
 from typing import Any
 
 from ..errors import DvsGraspError
-from ._types import nonnegative_float, positive_int, window_size
+from ._types import add_layout_args, layout_kwargs, nonnegative_float, positive_int, window_size
 
 
 def _classifier(kind: str, model_dir: str | None) -> Any:
@@ -54,18 +54,18 @@ def _print_window(file: str, w: Any, as_json: bool) -> None:
 
 #: FILE arguments that name a live source instead of a file (see dvsgrasp.camera.open_source); ``dv:PATH``
 #: plays an AEDAT 4 recording through that same live code path.
-LIVE_PREFIXES = ("camera", "tcp://", "dv:")
+LIVE_PREFIXES = ("camera:", "tcp://", "dv:")  # and ``camera`` alone; ``camera_bar.aedat`` is a file
 
 
-def _chunks(path: str) -> Any:
+def _chunks(path: str, layout: dict[str, Any] | None = None) -> Any:
     """The event chunks of a file, or of a live dv-processing source."""
-    if path.startswith(LIVE_PREFIXES):
+    if path == "camera" or path.startswith(LIVE_PREFIXES):
         from ..camera import iter_source, open_source
 
         return iter_source(open_source(path[3:] if path.startswith("dv:") else path))
     from ..io import iter_chunks
 
-    return iter_chunks(path)
+    return iter_chunks(path, **(layout or {}))
 
 
 def _print_command(file: str, d: Any, as_json: bool) -> None:
@@ -77,18 +77,19 @@ def _print_command(file: str, d: Any, as_json: bool) -> None:
 
 
 def run_file(path: str, model: Any, config: Any, hand: Any = None, realtime: bool = False,
-             on_window: Any = None, on_command: Any = None) -> tuple[Any, Any]:
+             on_window: Any = None, on_command: Any = None, layout: dict[str, Any] | None = None) -> tuple[Any, Any]:
     """Run the pipeline over one file or live source; return (final Decision, stats).
 
-    ``on_window(w)`` sees every window, ``on_command(d)`` every command the moment it issues.
+    ``on_window(w)`` sees every window, ``on_command(d)`` every command the moment it issues. ``layout``: the read
+    options of a bare ``.npy`` array.
     """
     from ..io import read_events
     from ..pipeline import Pipeline, paced
 
-    chunks = _chunks(path)
+    chunks = _chunks(path, layout)
     first = next(chunks, None)
     if first is None:  # a valid file without events (a header only): no window, no command
-        first = read_events(path)
+        first = read_events(path, **(layout or {}))
     pipe = Pipeline(first.sensor_size, config=config, model=model, hand=hand)
 
     def all_chunks():
@@ -118,7 +119,7 @@ def cmd_run(args: argparse.Namespace) -> int:
             decision, stats = run_file(path, model, config, hand, args.realtime,
                                        on_window=lambda w, p=path: _print_window(p, w, args.json),
                                        on_command=(lambda d, p=path: _print_command(p, d, args.json))
-                                       if args.rearm is not None else None)
+                                       if args.rearm is not None else None, layout=layout_kwargs(args))
         except DvsGraspError as exc:  # one bad file must not stop the others
             print(f"dvsgrasp: error: {exc}", file=sys.stderr)
             status = 1
@@ -170,6 +171,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--realtime", action="store_true", help="replay at the recording's own pace")
     p.add_argument("--udp", metavar="HOST:PORT", help="send the hand commands as JSON over UDP")
     p.add_argument("--json", action="store_true", help="one JSON line per window, then one per file")
+    add_layout_args(p)
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("demo", help="the whole job on a small simulated sample (and the real pen, if found)",

@@ -26,3 +26,32 @@ nonnegative_int = _number(int, 0, True, "an integer >= 0")
 positive_float = _number(float, 0.0, False, "a number > 0")
 nonnegative_float = _number(float, 0.0, True, "a number >= 0")
 window_size = _number(int, 10, True, "at least 10 events per window")
+
+
+def sensor_size(text: str) -> tuple[int, int]:
+    """``"240x180"`` → ``(240, 180)``."""
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected WIDTHxHEIGHT, e.g. 240x180") from None
+    if w < 1 or h < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: width and height must be >= 1")
+    return w, h
+
+
+def add_layout_args(p: argparse.ArgumentParser) -> None:
+    """``--columns``, ``--y-down``/``--y-up``, ``--sensor``: the layout of a bare .npy array (4, N) or (N, 4)."""
+    g = p.add_argument_group("layout of a bare .npy array (which the file does not state)")
+    g.add_argument("--columns", metavar="ORDER", help="its rows (4, N) or columns (N, 4) in order, e.g. xytp")
+    y = g.add_mutually_exclusive_group()
+    y.add_argument("--y-down", dest="y_down", action="store_const", const=True,
+                   help="y counts rows from the top (turned upright on reading)")
+    y.add_argument("--y-up", dest="y_down", action="store_const", const=False, help="y already counts up")
+    g.add_argument("--sensor", type=sensor_size, metavar="WxH", help="sensor size (default: max + 1 of x and y)")
+
+
+def layout_kwargs(args: argparse.Namespace) -> dict:
+    """The read options :func:`add_layout_args` collected (only those given)."""
+    given = {"columns": getattr(args, "columns", None), "y_down": getattr(args, "y_down", None),
+             "sensor_size": getattr(args, "sensor", None)}
+    return {k: v for k, v in given.items() if v is not None}

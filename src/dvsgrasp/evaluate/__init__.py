@@ -2,8 +2,10 @@
 
 - Table II (orientation): :func:`evaluate_orientation` (files + numbers), :func:`orientation_records` (every
   window of every benchmark recording under chosen window sizes and noise filters — reusable for other
-  per-window evaluations), :func:`orientation_table`, and :func:`real_orientation` for the real recordings.
-- Table III (grasp type): :func:`evaluate_grasp`; :func:`real_grasp` for the real recordings.
+  per-window evaluations), :func:`orientation_table`.
+- Table III (grasp type): :func:`evaluate_grasp`.
+- Real recordings as the judge (label files from ``dvsgrasp label``, label-free checks): :func:`real_results`
+  computes, :func:`write_real_report` writes.
 - The pipeline's abstention trade-off: :func:`evaluate_decisions`.
 - The report page: :func:`write_index` with one :class:`ReportSection` per table.
 
@@ -22,10 +24,11 @@ _LAZY = {
     "orientation_table": "_orientation",
     "evaluate_orientation": "_orientation",
     "orientation_report_section": "_orientation",
-    "real_orientation": "_orientation",
     "evaluate_grasp": "_grasp",
     "grasp_report_section": "_grasp",
-    "real_grasp": "_grasp",
+    "real_results": "_real",
+    "write_real_report": "_real",
+    "real_report_section": "_real",
     "PAPER_TABLE_III": "_grasp",
     "evaluate_decisions": "_decisions",
     "decisions_report_section": "_decisions",

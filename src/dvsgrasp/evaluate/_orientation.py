@@ -1,4 +1,4 @@
-"""Table II: orientation accuracy of PRST+NDIST and PCA on the benchmark, and the real DVS128 pen.
+"""Table II: orientation accuracy of PRST+NDIST and PCA on the benchmark (real recordings: :mod:`._real`).
 
 For every recording of the benchmark (``manifest.jsonl``: ``file``, ``class``, ``axis_deg``...), the events are
 cut into windows of N events (window k = events [kN, (k+1)N)), the background-activity filter runs over the
@@ -36,7 +36,6 @@ __all__ = [
     "orientation_table",
     "evaluate_orientation",
     "orientation_report_section",
-    "real_orientation",
     "RECORD_DTYPE",
     "ABLATION",
 ]
@@ -443,144 +442,3 @@ def orientation_report_section(results: dict[str, Any]) -> Any:
     return ReportSection(title="Table II: orientation estimation", paragraphs=paras, markdown=md, figures=figures,
                          downloads=["table_ii.csv", "orientation_tolerance.csv", "orientation_window_size.csv",
                                     "orientation_windows.csv", "orientation_results.json"])
-
-
-# ----------------------------------------------------------------------------------------------------------------
-# the real DVS128 recordings (no ground truth)
-
-
-def real_orientation(
-    paths: Sequence[str | os.PathLike[str]],
-    out_dir: str | os.PathLike[str],
-    *,
-    n_events: int = 2000,
-    noise_dt_us: int | None = None,
-    n_frames: int = 12,
-    agree_deg: float = 10.0,
-) -> dict[str, Any]:
-    """Both estimators on real recordings: agreement, angle over time, frames with both axes.
-
-    For each file, written into ``out_dir`` (named after the file): ``<stem>_angles.png`` (the angle of each
-    window over time, both methods, with and without the noise filter), ``<stem>_frames.png`` (``n_frames``
-    windows evenly spread, both axes overlaid) and ``<stem>_angles.csv``; ``real_orientation.json`` and
-    ``real_orientation.md`` hold the agreement numbers (PRST and PCA within ``agree_deg``).
-    """
-    from ..io import read_events
-    from ..orientation import angle_error, estimate_orientation
-    from ..windows import DEFAULT_BA_DT_US, BackgroundActivityFilter, count_windows
-
-    dt = DEFAULT_BA_DT_US if noise_dt_us is None else int(noise_dt_us)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    summary: dict[str, Any] = {}
-    for path in paths:
-        rec = read_events(path)
-        stem = Path(path).stem
-        rows = []
-        shown = []
-        n_win = len(rec.events) // n_events
-        pick = set(np.linspace(0, max(n_win - 1, 0), min(n_frames, n_win)).astype(int).tolist())
-        filters = {"filtered": BackgroundActivityFilter(rec.sensor_size, dt) if dt else None, "raw": None}
-        for k, w in count_windows(rec.events, n_events):
-            res = {}
-            for name, ba in filters.items():
-                used = ba(w) if ba is not None else w
-                for m in ("prst", "pca"):
-                    res[(name, m)] = estimate_orientation(used, rec.sensor_size, method=m, noise_filter=None)
-                if name == "filtered" and k in pick:
-                    shown.append((k, w, used, res[(name, "prst")], res[(name, "pca")]))
-            rows.append((k, int(w["t"][0]), int(w["t"][-1]), res))
-        summary[stem] = _real_summary(rows, agree_deg, angle_error)
-        _real_angles_figure(out / f"{stem}_angles.png", rows, stem, rec.events["t"][0] if len(rec.events) else 0)
-        _real_frames_figure(out / f"{stem}_frames.png", shown, rec.sensor_size, stem)
-        _write_csv(out / f"{stem}_angles.csv",
-                   ["window", "t_start_us", "t_end_us", "prst_deg", "pca_deg", "prst_raw_deg", "pca_raw_deg",
-                    "prst_reliable", "n_used"],
-                   [[k, t0, t1] + [f"{res[key].angle_deg:.3f}" for key in
-                                   (("filtered", "prst"), ("filtered", "pca"), ("raw", "prst"), ("raw", "pca"))]
-                    + [int(res[("filtered", "prst")].reliable), res[("filtered", "prst")].n_used]
-                    for k, t0, t1, res in rows])
-    (out / "real_orientation.json").write_text(json.dumps(summary, indent=1))
-    lines = [[s, v["n_windows"], _pct(v["agree_filtered"]), _pct(v["agree_raw"]), _pct(v["reliable_filtered"]),
-              f"{v['kept_fraction']:.3f}"] for s, v in summary.items()]
-    (out / "real_orientation.md").write_text(
-        f"# Real DVS128 recordings: PRST+NDIST and PCA within ±{agree_deg:g}° of each other\n\n"
-        + _md_table(["recording", "windows", "agree, filtered (%)", "agree, no filter (%)", "PRST reliable (%)",
-                     "events kept by the filter"], lines)
-    )
-    return summary
-
-
-def _real_summary(rows: list, agree_deg: float, angle_error: Any) -> dict[str, Any]:
-    def agree(name: str) -> float:
-        e = [angle_error(r[(name, "prst")].angle_deg, r[(name, "pca")].angle_deg)
-             for _, _, _, r in rows]
-        e = np.array([v for v in e if np.isfinite(v)])
-        return float(np.mean(e <= agree_deg)) if len(e) else float("nan")
-
-    kept = [r[("filtered", "prst")].n_used for _, _, _, r in rows]
-    raw = [r[("raw", "prst")].n_used for _, _, _, r in rows]
-    return {
-        "n_windows": len(rows),
-        "agree_filtered": agree("filtered"),
-        "agree_raw": agree("raw"),
-        "reliable_filtered": float(np.mean([r[("filtered", "prst")].reliable for _, _, _, r in rows])) if rows else float("nan"),
-        "kept_fraction": float(np.sum(kept) / max(np.sum(raw), 1)),
-        "filter_changes_prst_deg_median": float(np.nanmedian([
-            angle_error(r[("filtered", "prst")].angle_deg, r[("raw", "prst")].angle_deg) for _, _, _, r in rows
-        ])) if rows else float("nan"),
-    }
-
-
-def _real_angles_figure(path: Path, rows: list, name: str, t_first: int) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    t = np.array([(t0 + t1) / 2 for _, t0, t1, _ in rows]) / 1e6
-    fig, axes = plt.subplots(2, 1, figsize=(10, 5.6), sharex=True)
-    for ax, name_f, title in ((axes[0], "filtered", "with the background-activity filter"),
-                              (axes[1], "raw", "without a noise filter")):
-        for m, color in (("prst", "#c0392b"), ("pca", "#2e6fbf")):
-            a = np.array([r[(name_f, m)].angle_deg for _, _, _, r in rows])
-            ax.plot(t, a, ".", ms=4, color=color, label={"prst": "PRST+NDIST", "pca": "PCA"}[m])
-        ax.set_ylim(-92, 92)
-        ax.set_yticks([-90, -45, 0, 45, 90])
-        ax.set_ylabel("angle (deg from +y)")
-        ax.set_title(f"{name}: {title}", fontsize=10)
-        ax.grid(alpha=0.3)
-        ax.legend(loc="upper right", fontsize=8)
-    axes[1].set_xlabel("time of the window (s)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-
-
-def _real_frames_figure(path: Path, shown: list, sensor_size: tuple[int, int], name: str) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from ..viz import draw_orientation
-
-    n = len(shown)
-    cols = min(6, max(n, 1))
-    rows_n = max(1, -(-n // cols))
-    fig, axes = plt.subplots(rows_n, cols, figsize=(2.6 * cols, 2.9 * rows_n), squeeze=False)
-    for ax in axes.ravel():
-        ax.axis("off")
-    for ax, (k, w, used, prst, pca) in zip(axes.ravel(), shown):
-        draw_orientation(ax, w, sensor_size, {"PRST+NDIST": prst, "PCA": pca})
-        a = "--" if not np.isfinite(prst.angle_deg) else f"{prst.angle_deg:+.0f}°"
-        b = "--" if not np.isfinite(pca.angle_deg) else f"{pca.angle_deg:+.0f}°"
-        ax.set_title(f"window {k}: PRST {a}, PCA {b}", fontsize=8)
-    handles = [plt.Line2D([], [], color="#1e8449", lw=2, label="PRST+NDIST axis"),
-               plt.Line2D([], [], color="black", lw=1.5, ls="--", label="PCA axis"),
-               plt.Line2D([], [], color="#999999", lw=1, label="98 % box (filtered)")]
-    fig.legend(handles=handles, loc="lower center", ncol=3, fontsize=8)
-    fig.suptitle(f"{name}: windows of 2000 events (ON red, OFF blue), y up", fontsize=10)
-    fig.tight_layout(rect=(0, 0.05, 1, 0.96))
-    fig.savefig(path, dpi=90)
-    plt.close(fig)

@@ -13,6 +13,7 @@ bin        N-MNIST / N-Caltech101 40-bit ``.bin``                      ours
 es         Event Stream ``.es`` (DVS / ATIS / generic)                 ``faery`` (optional extra)
 csv        text ``t x y p`` (``.csv``, ``.txt``)                        ours (also written)
 npz        numpy ``.npz`` with columns t, x, y, p                      ours (also written)
+npy        numpy ``.npy``: structured, or bare (4, N) / (N, 4) + layout  ours
 hdf5       HDF5 with datasets t, x, y, p                               ``h5py`` (also written)
 =========  ==========================================================  ==========================
 
@@ -57,6 +58,7 @@ _MODULES = {
     "es": "_es",
     "csv": "_text",
     "npz": "_npz",
+    "npy": "_npy",
     "hdf5": "_hdf5",
 }
 
@@ -93,7 +95,22 @@ def _reader(mod: Any, fmt: str, name: str) -> Any:
     return getattr(mod, f"{name}_{fmt}", None) or getattr(mod, name, None)
 
 
-def read_events(path: "str | os.PathLike[str]", format: str | None = None) -> Recording:
+def _layout(path: str, fmt: str, columns: str | None, y_down: bool | None, sensor_size: Any) -> dict[str, Any]:
+    """The layout options for a format that needs them (a bare ``.npy`` array); refused for the others."""
+    given = {k: v for k, v in (("columns", columns), ("y_down", y_down), ("sensor_size", sensor_size)) if v is not None}
+    if given and fmt != "npy":
+        raise FormatError(f"{path}: {fmt} files carry their own layout; {', '.join(given)} apply to bare .npy arrays only")
+    return given
+
+
+def read_events(
+    path: "str | os.PathLike[str]",
+    format: str | None = None,
+    *,
+    columns: str | None = None,
+    y_down: bool | None = None,
+    sensor_size: tuple[int, int] | None = None,
+) -> Recording:
     """Read a whole event file.
 
     Parameters
@@ -103,6 +120,12 @@ def read_events(path: "str | os.PathLike[str]", format: str | None = None) -> Re
     format : str, optional
         Force a format (one of :data:`FORMATS`) instead of detecting it from the magic bytes and
         the extension.
+    columns, y_down, sensor_size : optional
+        The layout of a bare ``.npy`` array of shape (4, N) or (N, 4), which the file does not state:
+        ``columns`` names its rows (or columns) in order, e.g. ``"xytp"``; ``y_down`` says whether y
+        counts rows from the top (then it is turned upright, ``y = height − 1 − row``); ``sensor_size``
+        is (width, height), by default ``max + 1`` of x and y. Such an array is refused without
+        ``columns`` and ``y_down``. Every other format carries its layout, and refuses these options.
 
     Returns
     -------
@@ -128,17 +151,24 @@ def read_events(path: "str | os.PathLike[str]", format: str | None = None) -> Re
     """
     path = os.fspath(path)
     fmt = _resolve(path, format)
-    rec = _reader(_module(fmt), fmt, "read")(path)
+    rec = _reader(_module(fmt), fmt, "read")(path, **_layout(path, fmt, columns, y_down, sensor_size))
     return replace(rec, format=fmt, path=path)
 
 
 def iter_chunks(
-    path: "str | os.PathLike[str]", chunk_events: int = 1_000_000, format: str | None = None
+    path: "str | os.PathLike[str]",
+    chunk_events: int = 1_000_000,
+    format: str | None = None,
+    *,
+    columns: str | None = None,
+    y_down: bool | None = None,
+    sensor_size: tuple[int, int] | None = None,
 ) -> Iterator[Recording]:
     """Read a file in consecutive chunks of at most ``chunk_events`` events.
 
-    aedat2, aedat3, evt2, evt3, dat, bin, csv, npz and hdf5 stream from disk (memory stays at about
-    one chunk); aedat4 and es are read whole by their libraries and then sliced.
+    aedat2, aedat3, evt2, evt3, dat, bin, csv, npz, npy and hdf5 stream from disk (memory stays at about
+    one chunk); aedat4 and es are read whole by their libraries and then sliced. ``columns``, ``y_down``
+    and ``sensor_size``: as :func:`read_events`.
 
     Raises
     ------
@@ -151,18 +181,23 @@ def iter_chunks(
         raise ValueError(f"chunk_events must be >= 1, got {chunk_events}")
     path = os.fspath(path)
     fmt = _resolve(path, format)
+    layout = _layout(path, fmt, columns, y_down, sensor_size)
     mod = _module(fmt)
     chunks = _reader(mod, fmt, "iter_chunks")
     if chunks is None:
-        source = slice_chunks(_reader(mod, fmt, "read")(path), int(chunk_events))
+        source = slice_chunks(_reader(mod, fmt, "read")(path, **layout), int(chunk_events))
     else:
-        source = chunks(path, int(chunk_events))
+        source = chunks(path, int(chunk_events), **layout)
     for rec in source:
         yield replace(rec, format=fmt, path=path)
 
 
 def iter_windows(
-    path: "str | os.PathLike[str]", n_events: int = 2000, format: str | None = None, partial: bool = False
+    path: "str | os.PathLike[str]",
+    n_events: int = 2000,
+    format: str | None = None,
+    partial: bool = False,
+    **layout: Any,
 ) -> Iterator[Recording]:
     """Constant-count windows straight from a file, without loading it whole.
 
@@ -175,6 +210,8 @@ def iter_windows(
     ----------
     partial : bool
         Also yield the last, incomplete window (fewer than N events) when there is one.
+    **layout
+        ``columns``, ``y_down``, ``sensor_size`` for a bare ``.npy`` array (see :func:`read_events`).
 
     Raises
     ------
@@ -188,7 +225,7 @@ def iter_windows(
     k = 0
     pending: np.ndarray | None = None
     last: Recording | None = None
-    for rec in iter_chunks(path, chunk, format):
+    for rec in iter_chunks(path, chunk, format, **layout):
         ev = rec.events
         if pending is not None and len(pending):
             ev = np.concatenate((pending, ev))

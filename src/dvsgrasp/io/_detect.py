@@ -10,7 +10,7 @@ from ._common import read_prefix
 __all__ = ["FORMATS", "EXTENSIONS", "detect_format", "sniff"]
 
 #: Every format name :func:`dvsgrasp.read_events` understands.
-FORMATS = ("aedat2", "aedat3", "aedat4", "evt2", "evt3", "dat", "bin", "es", "csv", "npz", "hdf5")
+FORMATS = ("aedat2", "aedat3", "aedat4", "evt2", "evt3", "dat", "bin", "es", "csv", "npz", "npy", "hdf5")
 
 EXTENSIONS = {
     ".aedat4": "aedat4",
@@ -22,6 +22,7 @@ EXTENSIONS = {
     ".txt": "csv",
     ".dvs": "csv",  # eDVS128 text matrix: x y p t
     ".npz": "npz",
+    ".npy": "npy",
     ".h5": "hdf5",
     ".hdf5": "hdf5",
     ".hdf": "hdf5",
@@ -62,6 +63,8 @@ def sniff(head: bytes, path: str = "") -> str | None:
         return "hdf5"
     if head.startswith(b"PK\x03\x04") or head.startswith(b"PK\x05\x06"):
         return "npz"
+    if head.startswith(b"\x93NUMPY"):
+        return "npy"
     if head.startswith(b"%"):
         found = _prophesee_header(head)
         if found:
