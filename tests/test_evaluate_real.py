@@ -81,3 +81,24 @@ def test_cli_evaluate_real_takes_labels_and_plain_recordings(labelled, tmp_path,
     assert [f["file"] for f in data["files"]] == ["bar.aedat", "plain.aedat"]
     assert data["files"][1]["command"]["verdict"].startswith(("no labels", "none"))
     assert "Real recordings" in (rep / "index.html").read_text()
+
+
+@pytest.mark.real
+def test_the_committed_labels_reproduce_the_readmes_real_rows(real_dir):
+    import re
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    res = real_results([root / "labels" / "real"], data_dir=real_dir)
+    assert len(res["files"]) == 7 and sum(f["n_labelled"] for f in res["files"]) == 735
+    o = res["overall"]["orientation"]
+    readme = (root / "README.md").read_text()
+    row = re.search(r"735 labelled windows of 7 DVS128 recordings.*?\| \*\*([\d.]+)\*\* / ([\d.]+) % \(coverage ([\d.]+) / ([\d.]+) %\)",
+                    readme)
+    assert row, "the README's real orientation row is missing"
+    assert [float(v) for v in row.groups()] == [round(100 * o["prst"]["accuracy"], 2), round(100 * o["pca"]["accuracy"], 2),
+                                                round(100 * o["prst"]["coverage"], 2), round(100 * o["pca"]["coverage"], 2)]
+    g = res["overall"]["grasp"]
+    assert f"{100 * g['applicable']:.2f} / {100 * g['exact_set']:.2f} %" in readme
+    c = res["overall"]["commands"]
+    assert f"{c['right']} right, {c['wrong']} wrong" in readme

@@ -35,9 +35,11 @@ _REAL_SUBDIR = Path("colleenpamchen_jAER")
 
 
 def find_real_recordings(real_dir: str | os.PathLike[str] | None = None) -> list[Path]:
-    """The real DVS128 pen recordings: in ``real_dir`` (a folder or a file), else in ``../shared/data/real``
-    next to the working directory, if present."""
-    candidates = [Path(real_dir)] if real_dir else [Path.cwd() / ".." / "shared" / "data" / "real"]
+    """The real DVS128 pen recordings: in ``real_dir`` (a folder or a file), else in the real-data folder
+    (``$DVSGRASP_REAL_DATA`` or ``../shared/data/real`` next to the working directory), if present."""
+    from ._defaults import default_real_dir
+
+    candidates = [Path(real_dir)] if real_dir else [default_real_dir()]
     for c in candidates:
         if c.is_file():
             return [c]

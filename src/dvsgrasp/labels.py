@@ -48,6 +48,7 @@ from typing import Any, Iterable, Sequence
 
 import numpy as np
 
+from ._defaults import default_real_dir
 from .errors import DvsGraspError
 from .events import Recording
 
@@ -104,13 +105,6 @@ def sha256_file(path: str | os.PathLike[str]) -> str:
         for block in iter(lambda: f.read(1 << 20), b""):
             h.update(block)
     return h.hexdigest()
-
-
-def default_real_dir() -> Path:
-    """Where the real recordings are: ``$DVSGRASP_REAL_DATA``, else ``../shared/data/real`` from the working
-    directory (the layout beside a checkout of this repository)."""
-    env = os.environ.get("DVSGRASP_REAL_DATA")
-    return Path(env) if env else Path.cwd() / ".." / "shared" / "data" / "real"
 
 
 # ----------------------------------------------------------------------------------------------------------------

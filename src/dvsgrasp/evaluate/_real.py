@@ -65,18 +65,27 @@ def rotate_events(events: np.ndarray, angle_deg: float, sensor_size: tuple[int, 
 
 
 def real_inputs(paths: Sequence[str | os.PathLike[str]], data_dir: str | os.PathLike[str] | None = None) -> list[dict[str, Any]]:
-    """``[{"labels": Labels | None, "label_file": str | None, "path": Path}]`` for label files (``*.json``, or
-    folders of them) and recordings. A label file's recording is found under ``data_dir`` and checked by SHA-256.
+    """``[{"labels": Labels | None, "label_file": str | None, "path": Path, "name": str}]`` for label files
+    (``*.json``, or folders of them) and recordings. A label file's recording is found under ``data_dir`` and
+    checked by SHA-256. ``name`` is the recording's path inside the real-data folder where it lies there (two
+    files may share a base name), else its file name.
     """
-    from ..labels import find_recording, iter_label_files, read_labels
+    from ..labels import default_real_dir, find_recording, iter_label_files, read_labels
 
+    root = Path(data_dir) if data_dir is not None else default_real_dir()
     out = []
     for p in iter_label_files(paths):
         if p.suffix.lower() == ".json":
             labels = read_labels(p)
-            out.append({"labels": labels, "label_file": str(p), "path": find_recording(labels, p, data_dir)})
+            path = find_recording(labels, p, data_dir)
+            out.append({"labels": labels, "label_file": str(p), "path": path,
+                        "name": labels.recording.get("path") or path.name})
         else:
-            out.append({"labels": None, "label_file": None, "path": p})
+            try:
+                name = p.resolve().relative_to(root.resolve()).as_posix()
+            except (ValueError, OSError):
+                name = p.name
+            out.append({"labels": None, "label_file": None, "path": p, "name": name})
     return out
 
 
@@ -122,7 +131,7 @@ def _file_results(item: dict[str, Any], model: Any, methods: Sequence[str], n_ev
                 equi[m][1] += bool(rr.reliable and angle_error(rr.angle_deg, r.angle_deg + phi) <= TOLERANCE_DEG)
     n_windows = len(t_mid)
     res: dict[str, Any] = {
-        "file": Path(path).name, "path": str(path), "label_file": item["label_file"], "format": rec.format,
+        "file": item["name"], "path": str(path), "label_file": item["label_file"], "format": rec.format,
         "sensor_size": list(rec.sensor_size), "n_windows": n_windows, "window_size": n,
         "t_first_us": int(rec.events["t"][0]) if len(rec.events) else None,
     }
@@ -322,16 +331,22 @@ def _angles_figure(path: Path, f: dict[str, Any], methods: Sequence[str]) -> Non
         lo = t[k - 1] if k else t[k]
         hi = t[k + 1] if k + 1 < len(t) else t[k]
         ax.axvspan(0.5 * (lo + t[k]), 0.5 * (t[k] + hi), color="#eeeeee", lw=0)
-    ax.plot(t, lab, "-", color="black", lw=2.0, label="label (checked by eye)")
+    # an axis wraps at ±90°: no line segment across a wrap
+    seg = lab.copy()
+    seg[1:][np.abs(np.diff(lab)) > 45] = np.nan
+    ax.plot(t, seg, "-", color="black", lw=1.2)
+    ax.plot(t, lab, "o", mfc="none", mec="black", ms=5, label="label (checked by eye)")
     colors = ["#c0392b", "#2e6fbf", "#27ae60", "#8e44ad", "#e67e22"]
+    shown = np.isfinite(lab)
     for m, col in zip(methods, colors):
         a = np.array([np.nan if v is None else v for v in f["angles"][m]], dtype=float)
         rel = np.array(f["reliable"][m], dtype=bool)
-        ax.plot(t[rel], a[rel], ".", ms=5, color=col, label=f"{_name(m)} ({_pct(f['orientation'][m]['accuracy'])} % within ±10°)")
-        ax.plot(t[~rel], a[~rel], "x", ms=4, color=col, alpha=0.5)
+        ax.plot(t[rel & shown], a[rel & shown], ".", ms=4, color=col,
+                label=f"{_name(m)} ({_pct(f['orientation'][m]['accuracy'])} % within ±10°)")
+        ax.plot(t[~rel & shown], a[~rel & shown], "x", ms=4, color=col, alpha=0.6)
     ax.set_ylim(-92, 92)
     ax.set_yticks([-90, -45, 0, 45, 90])
-    ax.set_xlabel("time in the recording (s); grey: windows without a label (rejected); x: the method abstains")
+    ax.set_xlabel("time in the recording (s); grey: rejected windows (no defined axis, not scored); x: the method abstains")
     ax.set_ylabel("axis (deg from +y, CCW)")
     ax.set_title(f"{f['file']}: {f['object']} ({f['class']}), windows of {f['window_size']} events", fontsize=10)
     ax.grid(alpha=0.3)
