@@ -7,12 +7,12 @@ Usage::
 Windows: every full 2000-event window of the real DVS128 pen recording (after the background-activity filter)
 when it is found, else of a benchmark folder, else analytic shapes. Timed, per window, in the same run:
 
-- ``prst``: :func:`dvsgrasp.estimate_orientation` (ROI → I_s → S(θ) of 36 axes → candidates → edge check →
-  W_D → refined angle), the shipped implementation;
+- every registered method (``combined``, the default; ``prst``: ROI → I_s → S(θ) of 36 axes → candidates →
+  edge check → W_D → refined angle; ``paper``; ``pca``) through :func:`dvsgrasp.estimate_orientation`;
+- ``select_object``: the object selection alone (part of ``combined``);
 - ``prst_straightforward``: the same ROI and candidates/W_D logic, but I_s from ``distance_transform_edt``'s
   distances and ``np.exp``, S(θ) by reflecting the image with ``scipy.ndimage.affine_transform`` once per axis,
   the mirror matrices' gradients with ``scipy.ndimage.sobel``;
-- ``pca``: the PCA baseline;
 - ``ba_filter``: the streaming background-activity filter on the raw window.
 
 The process is pinned to one core and BLAS to one thread. On a shared machine the numbers are noisy: the
@@ -34,8 +34,9 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 
 from dvsgrasp.bench import time_per_item  # noqa: E402
-from dvsgrasp.orientation import angle_error, estimate_orientation  # noqa: E402
+from dvsgrasp.orientation import METHODS, angle_error, estimate_orientation  # noqa: E402
 from dvsgrasp.orientation._reference import straightforward_prst  # noqa: E402
+from dvsgrasp.select import select_object  # noqa: E402
 from dvsgrasp.windows import BackgroundActivityFilter, count_windows  # noqa: E402
 
 PEN = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "real" / "colleenpamchen_jAER" / "DVS128-2017-03-21-short.aedat"
@@ -79,13 +80,13 @@ def main(argv=None) -> int:
         os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[-1]})
     desc, raw, used = load_windows(args.windows_from)
     ba = BackgroundActivityFilter((128, 128))
-    runs = {
-        "prst": time_per_item(lambda w: estimate_orientation(w, noise_filter=None), used, args.repeat),
-        "prst_straightforward": time_per_item(straightforward_prst, used, max(1, args.repeat // 5)),
-        "pca": time_per_item(lambda w: estimate_orientation(w, method="pca", noise_filter=None), used, args.repeat),
-        "ba_filter": time_per_item(ba.mask, raw, args.repeat),
-    }
-    agree = [angle_error(estimate_orientation(w, noise_filter=None).angle_deg, straightforward_prst(w)) for w in used]
+    runs = {m: time_per_item(lambda w, m=m: estimate_orientation(w, method=m, noise_filter=None), used, args.repeat)
+            for m in METHODS}  # every registered method: combined (the default), prst, paper, pca
+    runs["prst_straightforward"] = time_per_item(straightforward_prst, used, max(1, args.repeat // 5))
+    runs["select_object"] = time_per_item(lambda w: select_object(w, (128, 128)), used, args.repeat)
+    runs["ba_filter"] = time_per_item(ba.mask, raw, args.repeat)
+    agree = [angle_error(estimate_orientation(w, method="prst", noise_filter=None).angle_deg, straightforward_prst(w))
+             for w in used]
     agree = np.array([a for a in agree if np.isfinite(a)])
     load = os.getloadavg() if hasattr(os, "getloadavg") else (float("nan"),) * 3
     print(f"windows: {desc}; one core; load average {load[0]:.2f}")

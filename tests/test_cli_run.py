@@ -2,6 +2,7 @@
 
 import json
 import socket
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -104,6 +105,14 @@ def test_demo_runs_and_writes_its_report(tmp_path, capsys):
     assert "report:" in text and (out / "index.html").is_file()
     assert len(list(out.glob("*.png"))) == 5
     assert "hand <- rotate_wrist" in text
+    # the README's abridged demo output, up to its real recordings (absent here), is what the demo prints
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    block = readme.split("On a fresh install it prints", 1)[1].split("```", 2)[1]
+    for line in block.splitlines():
+        if line.startswith("real DVS128"):
+            break
+        if line.strip() and line != "...":
+            assert line in text.splitlines(), line
 
 
 def test_a_file_with_no_events_abstains_cleanly(tmp_path, capsys):

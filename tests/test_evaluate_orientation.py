@@ -36,8 +36,8 @@ def tiny_benchmark(tmp_path_factory):
 def test_records_and_table(tiny_benchmark):
     cfgs = (OrientationConfig(2000, 0), OrientationConfig(1000, 0))
     rec = orientation_records(tiny_benchmark, cfgs)
-    assert len(rec) == 6 * (3 + 6) * 2  # 6 recordings x (3 + 6 windows) x 2 methods
-    assert set(rec["method"]) == {"prst", "pca"} and np.all(rec["error_deg"] >= 0)
+    assert len(rec) == 6 * (3 + 6) * 4  # 6 recordings x (3 + 6 windows) x 4 methods
+    assert set(rec["method"]) == {"combined", "prst", "paper", "pca"} and np.all(rec["error_deg"] >= 0)
     acc = accuracy_by_class(rec[(rec["method"] == "prst") & (rec["n_events"] == 2000)])
     assert acc["pen"] == 1.0 and acc["wallet"] == 1.0 and acc["_overall"] == 1.0
     rows = orientation_table(rec, config=OrientationConfig(2000, 0))
@@ -67,7 +67,7 @@ def test_evaluate_writes_the_tables_and_curves(tiny_benchmark, tmp_path):
 def test_evaluate_command_and_report(tiny_benchmark, tmp_path, capsys):
     assert main(["evaluate", str(tiny_benchmark), "--report", str(tmp_path), "--tables", "ii", "--window-sizes", "2000",
                  "--no-progress", "--no-noise-ablation"]) == 0
-    assert "PRST+NDIST 100.00 %" in capsys.readouterr().out
+    assert "PRST+NDIST (ours) 100.00 %" in capsys.readouterr().out
     assert (tmp_path / "index.html").is_file() and (tmp_path / "table_ii.md").is_file()
     assert main(["evaluate", str(tmp_path / "nothing"), "--report", str(tmp_path)]) == 1
     assert "no manifest.jsonl" in capsys.readouterr().err

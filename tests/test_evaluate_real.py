@@ -93,11 +93,13 @@ def test_the_committed_labels_reproduce_the_readmes_real_rows(real_dir):
     assert len(res["files"]) == 7 and sum(f["n_labelled"] for f in res["files"]) == 735
     o = res["overall"]["orientation"]
     readme = (root / "README.md").read_text()
-    row = re.search(r"735 labelled windows of 7 DVS128 recordings.*?\| \*\*([\d.]+)\*\* / ([\d.]+) % \(coverage ([\d.]+) / ([\d.]+) %\)",
-                    readme)
+    num = r"([\d.]+)"
+    row = re.search(r"735 labelled windows of 7 DVS128 recordings.*?\| \*\*" + num + r"\*\* / " + num + " / " + num
+                    + r" % \(coverage " + num + " / " + num + " / " + num + r" %\)", readme)
     assert row, "the README's real orientation row is missing"
-    assert [float(v) for v in row.groups()] == [round(100 * o["prst"]["accuracy"], 2), round(100 * o["pca"]["accuracy"], 2),
-                                                round(100 * o["prst"]["coverage"], 2), round(100 * o["pca"]["coverage"], 2)]
+    ms = ("combined", "prst", "pca")
+    assert [float(v) for v in row.groups()] == [round(100 * o[m]["accuracy"], 2) for m in ms] + [
+        round(100 * o[m]["coverage"], 2) for m in ms]
     g = res["overall"]["grasp"]
     assert f"{100 * g['applicable']:.2f} / {100 * g['exact_set']:.2f} %" in readme
     c = res["overall"]["commands"]

@@ -134,3 +134,28 @@ def test_cli_label_proposes_then_applies_and_refuses_another_recording(rec_path,
     # a new label file needs the class it stands for
     assert main(["label", str(rec_path), "--out", str(tmp_path / "new.json")]) == 1
     assert "--class" in capsys.readouterr().err
+
+
+@pytest.mark.real
+def test_the_committed_labels_still_match_their_proposals_and_corrections(real_dir):
+    """The corrections files say 'use 12 pca' or 'reject 3-7': they mean what they meant only while the proposals
+    are reproduced exactly; and applying them again gives the committed labels."""
+    from pathlib import Path
+
+    from dvsgrasp.labels import find_recording, propose_labels
+
+    root = Path(__file__).resolve().parents[1] / "labels" / "real"
+    files = sorted(root.glob("*.json"))
+    assert len(files) == 7
+    for path in files:
+        labels = read_labels(path)
+        rec = read_events(find_recording(labels, path, real_dir))
+        proposed = propose_labels(rec, labels.window_size)
+        assert [w.rule for w in proposed] == [w.rule for w in labels.windows], path.name
+        for a, b in zip(proposed, labels.windows):
+            assert (a.proposed_deg is None) == (b.proposed_deg is None) and (
+                a.proposed_deg is None or abs(a.proposed_deg - b.proposed_deg) <= 0.01), (path.name, a.window)
+        text = (root / f"{path.stem}.corrections.txt").read_text()
+        again = apply_corrections(labels, parse_corrections(text), "again", text)
+        assert [(w.status, w.angle_deg, w.hand) for w in again.windows] == [
+            (w.status, w.angle_deg, w.hand) for w in labels.windows], path.name

@@ -123,9 +123,10 @@ def test_noise_filter_options_and_robustness_to_background_activity():
     ev = ev[np.argsort(ev["t"], kind="stable")]
     # 10 % uniform background activity: each isolated noise pixel is a peak of I_s and stretches the box;
     # without a filter the estimate is pulled away (by 9° to 80° over the seeds tried), with it it is not
-    err_none = angle_error(estimate_orientation(ev, noise_filter=None).angle_deg, 33.0)
+    # (PRST alone: the default method's object selection also drops most isolated noise, see test_select.py)
+    err_none = angle_error(estimate_orientation(ev, method="prst", noise_filter=None).angle_deg, 33.0)
     for nf in (5_000, BackgroundActivityFilter((128, 128), 5_000)):
-        res = estimate_orientation(ev, noise_filter=nf)
+        res = estimate_orientation(ev, method="prst", noise_filter=nf)
         assert res.reliable and angle_error(res.angle_deg, 33.0) <= 5.0 < err_none
     assert estimate_orientation(ev, noise_filter=5_000).n_used < estimate_orientation(ev, noise_filter=None).n_used
 

@@ -44,6 +44,14 @@ def outline(shape: str, n: int = 4000) -> np.ndarray:
         bowl = _arc(0, 18, 9, 12, 0, 2 * np.pi, n // 2)
         handle = np.vstack([_segment((-2, -32), (-2, 6), n // 4), _segment((2, -32), (2, 6), n // 4)])
         return np.vstack([bowl, handle])
+    if shape.startswith("box"):  # "box1.3": a rectangle 1.3 times as long as wide (squat), long axis along +y
+        aspect = float(shape[3:])
+        return _polygon([(-16, -16 * aspect), (16, -16 * aspect), (16, 16 * aspect), (-16, 16 * aspect)], n)
+    if shape == "cup":  # side view of a cup, 1.4 times as tall as wide, its handle on the right: the body's axis is +y
+        sides = np.vstack([_segment((-13, -18), (-13, 18), n // 5), _segment((13, -18), (13, 18), n // 5)])
+        rims = np.vstack([_arc(0, 18, 13, 4, 0, 2 * np.pi, n // 5), _arc(0, -18, 13, 4, np.pi, 2 * np.pi, n // 10)])
+        handle = np.vstack([_arc(13, 2, 9, 11, -np.pi / 2, np.pi / 2, n // 5), _arc(13, 2, 5, 7, -np.pi / 2, np.pi / 2, n // 10)])
+        return np.vstack([sides, rims, handle])
     raise ValueError(shape)
 
 

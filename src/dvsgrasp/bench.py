@@ -4,7 +4,9 @@ Each 2000-event window goes through the pipeline's stages, timed one by one on o
 
 ============== ============================================================================================
 ``ba_filter``   the streaming background-activity filter (vectorised)
-``orientation`` :func:`dvsgrasp.estimate_orientation`, PRST+NDIST (ROI → I_s → S(θ) → candidates → W_D)
+``orientation`` :func:`dvsgrasp.estimate_orientation` with the default method (``combined``: object selection,
+                PRST+NDIST: ROI → I_s → S(θ) → candidates → W_D, the candidates' extents); beside it
+                ``orientation_<method>`` for every other registered method (``prst``, ``paper``, ``pca``)
 ``grasp_input`` the back-rotated 64 × 64 input
 ``grasp_model`` the three heads through onnxruntime (one thread)
 ``total``       :meth:`dvsgrasp.Pipeline.feed` of the window: all of the above plus fusion
@@ -97,7 +99,7 @@ def time_per_item(fn: Callable[[Any], Any], items: Sequence[Any], repeat: int) -
 
 def _stage_times(ws: BenchWindows, model: Any, repeat: int, reference: bool) -> dict[str, np.ndarray]:
     from .grasp import grasp_input
-    from .orientation import estimate_orientation
+    from .orientation import DEFAULT_METHOD, METHODS, estimate_orientation
     from .orientation._reference import straightforward_prst
     from .pipeline import Pipeline, PipelineConfig
     from .windows import BackgroundActivityFilter
@@ -127,6 +129,10 @@ def _stage_times(ws: BenchWindows, model: Any, repeat: int, reference: bool) -> 
         "grasp_model": time_per_item(model.predict, inputs, repeat),
         "total": time_per_item(feed, ws.raw, repeat),
     }
+    for m in METHODS:  # the other estimators, for comparison (not in the pipeline)
+        if m != DEFAULT_METHOD:
+            times[f"orientation_{m}"] = time_per_item(
+                lambda w, m=m: estimate_orientation(w, size, method=m, noise_filter=None), used, repeat)
     if reference:
         last = np.full((size[1] + 2, size[0] + 2), np.iinfo(np.int64).min // 2, dtype=np.int64)
         sub = ws.raw[: max(3, len(ws.raw) // 4)]
@@ -204,6 +210,7 @@ def _plot(result: dict[str, Any], path: Path) -> None:
 
     sets = result["sets"]
     names = [s for s in (*STAGES, *REFERENCE_STAGES) if any(s in r["stages"] for r in sets.values())]
+    names += sorted({s for r in sets.values() for s in r["stages"] if s.startswith("orientation_") and s not in names})
     fig, ax = plt.subplots(figsize=(10, 4.5))
     width = 0.8 / max(len(sets), 1)
     for j, (label, r) in enumerate(sets.items()):
@@ -217,7 +224,7 @@ def _plot(result: dict[str, Any], path: Path) -> None:
     ax.set_yscale("log")
     ax.set_xticks(np.arange(len(names)) + 0.4 - width / 2, names, rotation=20)
     ax.set_ylabel("ms per 2000-event window (log; whisker = p99)")
-    ax.set_title("dvsgrasp latency per window, one core — ours (left five) vs straightforward reference")
+    ax.set_title("dvsgrasp latency per window, one core — the pipeline's stages, the reference, the other estimators")
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=90)

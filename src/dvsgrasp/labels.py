@@ -270,26 +270,16 @@ def largest_blob(events: np.ndarray, sensor_size: tuple[int, int]) -> tuple[np.n
     """The events of the largest connected blob (by events) and its share of the window's events.
 
     Pixels that fired, dilated once (8-neighbour) so that an edge's broken pixels join, then labelled into
-    8-connected components. Returns ``(bool mask over events, share)``; an empty window gives an empty mask, 0.
+    8-connected components (:func:`dvsgrasp.select.components`). Returns ``(bool mask over events, share)``; an
+    empty window gives an empty mask, 0.
     """
-    from scipy import ndimage
+    from .select import components
 
-    n = len(events)
-    if n == 0:
+    if len(events) == 0:
         return np.zeros(0, dtype=bool), 0.0
-    w, h = sensor_size
-    x = events["x"].astype(np.intp)
-    y = events["y"].astype(np.intp)
-    fired = np.zeros((h, w), dtype=bool)
-    fired[y, x] = True
-    eight = np.ones((3, 3), dtype=bool)
-    lab, n_lab = ndimage.label(ndimage.binary_dilation(fired, eight), structure=eight)
-    per_event = lab[y, x]
-    counts = np.bincount(per_event, minlength=n_lab + 1)
-    counts[0] = 0
+    per_event, counts, _ = components(events, sensor_size, 1)
     best = int(np.argmax(counts))
-    mask = per_event == best
-    return mask, float(counts[best] / n)
+    return per_event == best, float(counts[best] / len(events))
 
 
 def dominant_line_deg(x: np.ndarray, y: np.ndarray, bins_deg: float = 1.0) -> float:

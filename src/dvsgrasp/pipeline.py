@@ -67,7 +67,8 @@ class PipelineConfig:
     Parameters
     ----------
     n_events : events per window (the paper's temporal ROI).
-    orientation : ``"prst"`` (the paper's PRST+NDIST) or ``"pca"``.
+    orientation : a method of :data:`dvsgrasp.orientation.METHODS` (default ``"combined"``; ``"prst"``: PRST+NDIST
+        with our additions, ``"paper"``: as the paper writes it, ``"pca"``).
     noise_filter : apply the background-activity filter before the ROI.
     min_window_score : a window abstains (``grasp`` = None) when its best head's probability is below this.
     fuse_windows : the fused decision looks at the most recent this-many usable windows.
@@ -80,7 +81,7 @@ class PipelineConfig:
     """
 
     n_events: int = 2000
-    orientation: str = "prst"
+    orientation: str = "combined"
     noise_filter: bool = True
     min_window_score: float = 0.5
     fuse_windows: int = 5
@@ -93,8 +94,10 @@ class PipelineConfig:
     def __post_init__(self) -> None:
         if self.n_events < 10:
             raise ValueError(f"n_events must be >= 10, got {self.n_events}")
-        if self.orientation not in ("prst", "pca"):
-            raise ValueError(f"orientation must be 'prst' or 'pca', got {self.orientation!r}")
+        from .orientation import METHODS
+
+        if self.orientation not in METHODS:
+            raise ValueError(f"orientation must be one of {tuple(METHODS)}, got {self.orientation!r}")
         if not 1 <= self.min_windows <= self.fuse_windows:
             raise ValueError("need 1 <= min_windows <= fuse_windows")
         if self.rearm_us is not None and self.rearm_us < 0:

@@ -172,7 +172,7 @@ def axis_segment(centre: tuple[float, float], angle_deg: float, half_length: flo
 def draw_orientation(ax: Any, events: Any, sensor_size: tuple[int, int], results: dict[str, Any]) -> None:
     """Draw a window (ON red, OFF blue) with the estimated axes on a matplotlib axes, sensor coordinates.
 
-    ``results`` maps a label to an :class:`~dvsgrasp.orientation.OrientationResult`; a PRST result's axis is a
+    ``results`` maps a label to an :class:`~dvsgrasp.orientation.OrientationResult`; a PRST-based result's axis is a
     solid green line through its centroid (converted from the frame) with its 98 % box in grey, a PCA result's
     a dashed black line through the events' mean.
     """
@@ -181,7 +181,7 @@ def draw_orientation(ax: Any, events: Any, sensor_size: tuple[int, int], results
     for label, r in results.items():
         if r is None or not np.isfinite(r.angle_deg):
             continue
-        if r.method == "prst" and r.roi is not None:
+        if len(r.axes_deg) and r.roi is not None:  # a PRST-based result: its centroid is in frame coordinates
             cx, cy = r.roi.to_sensor(*r.centroid)
             x0, y0, x1, y1 = r.roi.box
             ax.plot([x0, x1 + 1, x1 + 1, x0, x0], [y0, y0, y1 + 1, y1 + 1, y0], color="#999999", lw=0.8)
@@ -226,7 +226,8 @@ def prst_diagnostics_figure(result: Any, title: str = "") -> Any:
     axes[2].set_title("PRST symmetry S(θ), 36 axes")
     axes[2].legend(fontsize=8)
     axes[2].grid(alpha=0.3)
-    axes[3].imshow(result.mirror, origin="lower", cmap="viridis", extent=(0, n, 0, n))
+    if result.mirror is not None:  # (``combined`` keeps only the mirror matrix of PRST's own choice)
+        axes[3].imshow(result.mirror, origin="lower", cmap="viridis", extent=(0, n, 0, n))
     xs, ys = axis_segment(result.centroid, result.grid_angle_deg, n / 2)
     axes[3].plot(xs, ys, color="white", lw=1)
     axes[3].set_xlim(0, n)

@@ -61,9 +61,11 @@ def _table_ii(args: argparse.Namespace, report: Path) -> Any:
         max_windows=args.max_windows,
         progress=not args.no_progress,
     )
+    from ..evaluate._orientation import method_label
+
     overall = next(r for r in results["table_ii"] if r["class"] == "overall")
-    print(f"Table II: PRST+NDIST {100 * overall['prst']:.2f} %, PCA {100 * overall['pca']:.2f} % within ±10° "
-          f"({overall['n_windows']} windows) -> {report / 'table_ii.md'}")
+    accs = ", ".join(f"{method_label(m)} {100 * overall[m]:.2f} %" for m in results["methods"])
+    print(f"Table II: {accs} within ±10° ({overall['n_windows']} windows) -> {report / 'table_ii.md'}")
     return orientation_report_section(results)
 
 

@@ -16,7 +16,7 @@ def register(sub: Any) -> None:
 
     p = sub.add_parser(
         "orient",
-        help="estimate the grasp orientation of every window (PRST+NDIST or PCA)",
+        help="estimate the grasp orientation of every window (combined, PRST+NDIST, the paper's, PCA)",
         description=(
             "Cut each file into windows of N events (window k = events [kN, (k+1)N)) and print the "
             "grasp-appropriate axis of each: degrees from +y, counter-clockwise positive, in [-90, 90)."
@@ -26,7 +26,10 @@ def register(sub: Any) -> None:
     p.add_argument("--window", type=int, default=2000, metavar="N", help="events per window (default 2000)")
     p.add_argument("--duration", type=int, metavar="US",
                    help="time windows of this many µs instead of N-event windows (empty windows are skipped)")
-    p.add_argument("--method", choices=("prst", "pca"), default="prst", help="estimator (default prst)")
+    from ..orientation import DEFAULT_METHOD, METHODS
+
+    p.add_argument("--method", choices=tuple(METHODS), default=DEFAULT_METHOD,
+                   help=f"estimator (default {DEFAULT_METHOD}): " + "; ".join(f"{k}: {v.description}" for k, v in METHODS.items()))
     p.add_argument("--json", action="store_true", help="one JSON object per window")
     p.add_argument(
         "--noise-filter",
@@ -46,7 +49,7 @@ def register(sub: Any) -> None:
 def orient_file(
     path: str,
     n_events: int = 2000,
-    method: str = "prst",
+    method: str | None = None,
     noise_dt_us: int = 0,
     refine: bool = True,
     partial: bool = False,
@@ -59,7 +62,7 @@ def orient_file(
     (empty time windows are skipped; ``meta["window"]`` keeps each window's index). ``layout``: the read options
     of a bare ``.npy`` array."""
     from ..io import iter_windows
-    from ..orientation import estimate_orientation
+    from ..orientation import DEFAULT_METHOD, estimate_orientation
     from ..windows import BackgroundActivityFilter
 
     ba = None
@@ -78,7 +81,8 @@ def orient_file(
     for rec in source:
         if ba is None and noise_dt_us > 0:
             ba = BackgroundActivityFilter(rec.sensor_size, noise_dt_us)
-        yield rec, estimate_orientation(rec, method=method, noise_filter=ba if ba is not None else None, refine=refine)
+        yield rec, estimate_orientation(rec, method=method or DEFAULT_METHOD, noise_filter=ba if ba is not None else None,
+                                        refine=refine)
 
 
 def cmd_orient(args: argparse.Namespace) -> int:

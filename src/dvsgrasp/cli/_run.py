@@ -38,7 +38,10 @@ def _add_model_args(p: argparse.ArgumentParser) -> None:
 
 def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--window", type=window_size, default=2000, metavar="N", help="events per window (default 2000)")
-    p.add_argument("--orientation", choices=("prst", "pca"), default="prst", help="orientation method")
+    from ..orientation import DEFAULT_METHOD, METHODS
+
+    p.add_argument("--orientation", choices=tuple(METHODS), default=DEFAULT_METHOD,
+                   help=f"orientation method (default {DEFAULT_METHOD})")
     _add_model_args(p)
 
 

@@ -66,7 +66,21 @@ PAPER_TABLE_II: dict[str, tuple[float, float]] = {
 #: The paper's overall numbers.
 PAPER_OVERALL = (96.25, 88.54)
 
-METHOD_LABELS = {"prst": "PRST+NDIST", "pca": "PCA"}
+def method_label(m: str) -> str:
+    """The name a table gives method ``m`` (its registry label)."""
+    from ..orientation import METHODS
+
+    return METHODS[m].label if m in METHODS else m
+
+
+def _methods() -> tuple[str, ...]:
+    from ..orientation import METHODS
+
+    return tuple(METHODS)
+
+
+#: The paper's Table II column each method is compared with.
+_PAPER_COLUMN = {"prst": 0, "paper": 0, "combined": 0, "pca": 1}
 
 #: The method variants of the ablation: from the paper as written to the shipped defaults (PRST+NDIST only).
 ABLATION: dict[str, dict[str, Any]] = {
@@ -86,7 +100,7 @@ RECORD_DTYPE = np.dtype(
         ("n_events", "i4"),
         ("noise_dt_us", "i8"),
         ("window", "i4"),
-        ("method", "U8"),
+        ("method", "U32"),
         ("truth_deg", "f8"),
         ("angle_deg", "f8"),
         ("reliable", "?"),
@@ -130,7 +144,7 @@ def _eval_file(task: tuple) -> list[tuple]:
 def orientation_records(
     dataset_dir: str | os.PathLike[str],
     configs: Sequence[OrientationConfig] = (OrientationConfig(),),
-    methods: Sequence[str] = ("prst", "pca"),
+    methods: Sequence[str] | None = None,
     *,
     workers: int = 1,
     max_windows: int | None = None,
@@ -146,8 +160,8 @@ def orientation_records(
         A benchmark folder with ``manifest.jsonl``.
     configs : sequence of OrientationConfig
         Window sizes and noise filters to run (each recording is read once for all of them).
-    methods : sequence of str
-        Estimators (``"prst"``, ``"pca"``).
+    methods : sequence of str, optional
+        Estimators (names in :data:`dvsgrasp.orientation.METHODS`; default all of them).
     workers : int
         Processes (the machine is shared: 1 by default).
     max_windows : int, optional
@@ -172,7 +186,8 @@ def orientation_records(
     rows = read_manifest(root)
     if classes is not None:
         rows = [r for r in rows if r["class"] in set(classes)]
-    tasks = [(str(root / r["file"]), r, tuple(configs), tuple(methods), max_windows, params) for r in rows]
+    methods = tuple(methods) if methods is not None else _methods()
+    tasks = [(str(root / r["file"]), r, tuple(configs), methods, max_windows, params) for r in rows]
     results: list[tuple] = []
     bar = None
     if progress:
@@ -224,7 +239,8 @@ def orientation_table(
     config: OrientationConfig | None = None,
     **kwargs: Any,
 ) -> list[dict[str, Any]]:
-    """Table II rows: ``class, n_windows, prst, pca, paper_prst, paper_pca`` (fractions; paper in percent).
+    """Table II rows: ``class, n_windows``, one fraction per method in the records (keyed by its name), and
+    ``paper_prst, paper_pca`` (the paper's percentages).
 
     ``records_or_dir`` is the output of :func:`orientation_records` or a benchmark folder (then run with
     ``kwargs``). The last two rows are ``overall`` (pooled over windows) and ``class mean``.
@@ -233,28 +249,28 @@ def orientation_table(
     records = records_or_dir
     if not isinstance(records, np.ndarray):
         records = orientation_records(records_or_dir, (cfg,), **kwargs)
-    acc = {m: accuracy_by_class(_select(records, m, cfg), tolerance_deg) for m in ("prst", "pca")}
-    prst_rec = _select(records, "prst", cfg)
-    classes = [c for c in PAPER_TABLE_II if c in acc["prst"]] + sorted(
-        c for c in acc["prst"] if c not in PAPER_TABLE_II and not c.startswith("_")
+    present = set(records["method"].tolist())
+    methods = [m for m in _methods() if m in present] + sorted(present - set(_methods()))
+    acc = {m: accuracy_by_class(_select(records, m, cfg), tolerance_deg) for m in methods}
+    first = _select(records, methods[0], cfg)
+    classes = [c for c in PAPER_TABLE_II if c in acc[methods[0]]] + sorted(
+        c for c in acc[methods[0]] if c not in PAPER_TABLE_II and not c.startswith("_")
     )
     rows = []
     for c in classes:
-        rows.append({
-            "class": c,
-            "n_windows": int(np.count_nonzero(prst_rec["class"] == c)),
-            "prst": acc["prst"].get(c, float("nan")),
-            "pca": acc["pca"].get(c, float("nan")),
-            "paper_prst": PAPER_TABLE_II.get(c, (float("nan"),) * 2)[0],
-            "paper_pca": PAPER_TABLE_II.get(c, (float("nan"),) * 2)[1],
-        })
-    rows.append({"class": "overall", "n_windows": len(prst_rec), "prst": acc["prst"]["_overall"],
-                 "pca": acc["pca"]["_overall"], "paper_prst": PAPER_OVERALL[0], "paper_pca": PAPER_OVERALL[1]})
-    rows.append({"class": "class mean", "n_windows": len(prst_rec), "prst": acc["prst"]["_class_mean"],
-                 "pca": acc["pca"]["_class_mean"],
+        rows.append({"class": c, "n_windows": int(np.count_nonzero(first["class"] == c)),
+                     **{m: acc[m].get(c, float("nan")) for m in methods},
+                     "paper_prst": PAPER_TABLE_II.get(c, (float("nan"),) * 2)[0],
+                     "paper_pca": PAPER_TABLE_II.get(c, (float("nan"),) * 2)[1]})
+    rows.append({"class": "overall", "n_windows": len(first), **{m: acc[m]["_overall"] for m in methods},
+                 "paper_prst": PAPER_OVERALL[0], "paper_pca": PAPER_OVERALL[1]})
+    rows.append({"class": "class mean", "n_windows": len(first), **{m: acc[m]["_class_mean"] for m in methods},
                  "paper_prst": float(np.mean([v[0] for v in PAPER_TABLE_II.values()])),
                  "paper_pca": float(np.mean([v[1] for v in PAPER_TABLE_II.values()]))})
     return rows
+
+
+_COLORS = {"combined": "#1e8449", "prst": "#c0392b", "paper": "#e59866", "pca": "#2e6fbf"}
 
 
 def _bar_chart(path: Path, rows: list[dict[str, Any]], title: str) -> None:
@@ -264,12 +280,16 @@ def _bar_chart(path: Path, rows: list[dict[str, Any]], title: str) -> None:
     import matplotlib.pyplot as plt
 
     classes = [r for r in rows if r["class"] not in ("class mean",)]
+    methods = [m for m in _methods() if m in classes[0]]
     x = np.arange(len(classes))
-    fig, ax = plt.subplots(figsize=(13, 4.8))
-    ax.bar(x - 0.2, [100 * r["prst"] for r in classes], 0.4, label="PRST+NDIST (ours)", color="#c0392b")
-    ax.bar(x + 0.2, [100 * r["pca"] for r in classes], 0.4, label="PCA (ours)", color="#2e6fbf")
-    ax.scatter(x - 0.2, [r["paper_prst"] for r in classes], marker="_", s=200, color="black", label="paper", zorder=3)
-    ax.scatter(x + 0.2, [r["paper_pca"] for r in classes], marker="_", s=200, color="black", zorder=3)
+    wbar = 0.8 / len(methods)
+    fig, ax = plt.subplots(figsize=(14, 4.8))
+    for i, m in enumerate(methods):
+        off = (i - (len(methods) - 1) / 2) * wbar
+        ax.bar(x + off, [100 * r[m] for r in classes], wbar, label=method_label(m), color=_COLORS.get(m))
+        if m in ("paper", "pca"):  # the paper's own numbers beside its methods as we run them
+            ax.scatter(x + off, [r["paper_prst" if m == "paper" else "paper_pca"] for r in classes], marker="_", s=120,
+                       color="black", label="the paper's number" if m == "paper" else None, zorder=3)
     ax.set_xticks(x)
     ax.set_xticklabels([r["class"].replace("_", " ") for r in classes], rotation=45, ha="right")
     ax.set_ylabel("windows within ±10° (%)")
@@ -290,9 +310,8 @@ def _line_chart(path: Path, xs: Sequence[float], series: dict[str, Sequence[floa
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    colors = {"PRST+NDIST": "#c0392b", "PCA": "#2e6fbf"}
-    for label, ys in series.items():
-        ax.plot(xs, [100 * y for y in ys], marker="o", label=label, color=colors.get(label))
+    for m, ys in series.items():
+        ax.plot(xs, [100 * y for y in ys], marker="o", label=method_label(m), color=_COLORS.get(m))
     if hline is not None:
         ax.axvline(hline, color="gray", ls="--", lw=1)
     if log_x:
@@ -345,47 +364,48 @@ def evaluate_orientation(
     if len(records) == 0:
         raise FileNotFoundError(f"{dataset_dir}: the manifest lists no recordings")
 
+    methods = [m for m in _methods() if m in set(records["method"].tolist())]
     rows = orientation_table(records, 10.0, main)
-    header = ["Object class", "windows", "PRST+NDIST (%)", "PCA (%)", "paper PRST+NDIST (%)", "paper PCA (%)"]
-    table = [[r["class"].replace("_", " "), r["n_windows"], _pct(r["prst"]), _pct(r["pca"]),
+    header = ["Object class", "windows", *(f"{method_label(m)} (%)" for m in methods), "paper PRST+NDIST (%)",
+              "paper PCA (%)"]
+    table = [[r["class"].replace("_", " "), r["n_windows"], *(_pct(r[m]) for m in methods),
               f"{r['paper_prst']:.2f}", f"{r['paper_pca']:.2f}"] for r in rows]
     (out / "table_ii.md").write_text(
         "# Table II: orientation estimates within ±10° (2000 events per window)\n\n" + _md_table(header, table)
         + "\nOverall: pooled over all windows; class mean: the mean of the per-class numbers.\n"
     )
-    _write_csv(out / "table_ii.csv", ["class", "n_windows", "prst", "pca", "paper_prst", "paper_pca"],
-               [[r["class"], r["n_windows"], f"{r['prst']:.6f}", f"{r['pca']:.6f}", r["paper_prst"], r["paper_pca"]]
+    _write_csv(out / "table_ii.csv", ["class", "n_windows", *methods, "paper_prst", "paper_pca"],
+               [[r["class"], r["n_windows"], *(f"{r[m]:.6f}" for m in methods), r["paper_prst"], r["paper_pca"]]
                 for r in rows])
     _bar_chart(out / "table_ii.png", rows, "Table II: orientation within ±10°, 2000 events per window")
 
-    tol = {m: [float(np.mean(_select(records, m, main)["error_deg"] <= t)) for t in tolerances] for m in ("prst", "pca")}
-    _write_csv(out / "orientation_tolerance.csv", ["tolerance_deg", "prst", "pca"],
-               [[t, f"{a:.6f}", f"{b:.6f}"] for t, a, b in zip(tolerances, tol["prst"], tol["pca"])])
-    _line_chart(out / "orientation_tolerance.png", list(tolerances),
-                {METHOD_LABELS[m]: tol[m] for m in tol}, "tolerance (degrees)",
+    tol = {m: [float(np.mean(_select(records, m, main)["error_deg"] <= t)) for t in tolerances] for m in methods}
+    _write_csv(out / "orientation_tolerance.csv", ["tolerance_deg", *methods],
+               [[t, *(f"{tol[m][i]:.6f}" for m in methods)] for i, t in enumerate(tolerances)])
+    _line_chart(out / "orientation_tolerance.png", list(tolerances), tol, "tolerance (degrees)",
                 "Accuracy versus tolerance (2000 events per window)", hline=10)
 
     sizes = sorted(set(int(n) for n in window_sizes) | {2000})
     ws = {m: [float(np.mean(_select(records, m, OrientationConfig(n, dt))["error_deg"] <= 10.0)) for n in sizes]
-          for m in ("prst", "pca")}
-    nwin = [int(len(_select(records, "prst", OrientationConfig(n, dt)))) for n in sizes]
-    _write_csv(out / "orientation_window_size.csv", ["n_events", "n_windows", "prst", "pca"],
-               [[n, k, f"{a:.6f}", f"{b:.6f}"] for n, k, a, b in zip(sizes, nwin, ws["prst"], ws["pca"])])
-    _line_chart(out / "orientation_window_size.png", sizes, {METHOD_LABELS[m]: ws[m] for m in ws},
-                "events per window", "Accuracy within ±10° versus window size", log_x=True)
+          for m in methods}
+    nwin = [int(len(_select(records, methods[0], OrientationConfig(n, dt)))) for n in sizes]
+    _write_csv(out / "orientation_window_size.csv", ["n_events", "n_windows", *methods],
+               [[n, k, *(f"{ws[m][i]:.6f}" for m in methods)] for i, (n, k) in enumerate(zip(sizes, nwin))])
+    _line_chart(out / "orientation_window_size.png", sizes, ws, "events per window",
+                "Accuracy within ±10° versus window size", log_x=True)
 
     noise: dict[str, Any] = {}
     if noise_ablation:
         for cfg in sorted({c for c in configs if c.n_events == 2000}, key=lambda c: c.noise_dt_us):
             key = f"dt={cfg.noise_dt_us}" if cfg.noise_dt_us else "off"
-            noise[key] = {m: accuracy_by_class(_select(records, m, cfg))["_overall"] for m in ("prst", "pca")}
+            noise[key] = {m: accuracy_by_class(_select(records, m, cfg))["_overall"] for m in methods}
         (out / "orientation_noise.md").write_text(
             "# Background-activity filter: support times and none (2000 events per window, ±10°)\n\n"
-            + _md_table(["filter", "PRST+NDIST (%)", "PCA (%)"],
-                        [[k, _pct(v["prst"]), _pct(v["pca"])] for k, v in noise.items()])
+            + _md_table(["filter", *(f"{method_label(m)} (%)" for m in methods)],
+                        [[k, *(_pct(v[m]) for m in methods)] for k, v in noise.items()])
         )
-        _write_csv(out / "orientation_noise.csv", ["filter", "prst", "pca"],
-                   [[k, f"{v['prst']:.6f}", f"{v['pca']:.6f}"] for k, v in noise.items()])
+        _write_csv(out / "orientation_noise.csv", ["filter", *methods],
+                   [[k, *(f"{v[m]:.6f}" for m in methods)] for k, v in noise.items()])
 
     abl: dict[str, Any] = {}
     if ablation:
@@ -415,8 +435,9 @@ def evaluate_orientation(
         "window_size": {"n_events": sizes, "n_windows": nwin, **ws},
         "noise": noise,
         "ablation": abl,
-        "median_error_deg": {m: float(np.median(_select(records, m, main)["error_deg"])) for m in ("prst", "pca")},
-        "unreliable": {m: float(np.mean(~_select(records, m, main)["reliable"])) for m in ("prst", "pca")},
+        "methods": methods,
+        "median_error_deg": {m: float(np.median(_select(records, m, main)["error_deg"])) for m in methods},
+        "unreliable": {m: float(np.mean(~_select(records, m, main)["reliable"])) for m in methods},
     }
     (out / "orientation_results.json").write_text(json.dumps(results, indent=1, default=float))
     return results
@@ -431,8 +452,8 @@ def orientation_report_section(results: dict[str, Any]) -> Any:
         "Each benchmark recording is cut into windows of 2000 events; the background-activity filter runs over "
         f"the stream (support time {results['noise_dt_us']} µs). An estimate is correct when its circular error "
         "(mod 180°) to the recording's ground-truth axis is at most 10°.",
-        f"**Overall: PRST+NDIST {_pct(overall['prst'])} %, PCA {_pct(overall['pca'])} %** "
-        f"(paper: {PAPER_OVERALL[0]} % and {PAPER_OVERALL[1]} %).",
+        "**Overall: " + ", ".join(f"{method_label(m)} {_pct(overall[m])} %" for m in results.get("methods", ("prst", "pca")))
+        + f"** (the paper reports {PAPER_OVERALL[0]} % for PRST+NDIST and {PAPER_OVERALL[1]} % for PCA).",
     ]
     figures = [("table_ii.png", "Per-class accuracy within ±10°; black ticks: the paper."),
                ("orientation_tolerance.png", "Accuracy versus tolerance."),

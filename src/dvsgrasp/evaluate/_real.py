@@ -252,9 +252,9 @@ def real_results(
 
 
 def _name(m: str) -> str:
-    from ._orientation import METHOD_LABELS
+    from ._orientation import method_label
 
-    return METHOD_LABELS.get(m, m)
+    return method_label(m)
 
 
 def write_real_report(results: dict[str, Any], out_dir: str | os.PathLike[str]) -> list[str]:

@@ -1,8 +1,25 @@
-"""Orientation estimation (paper Section II-B): PRST+NDIST, and the PCA baseline.
+"""Orientation estimation (paper Section II-B): a registry of methods, one function each.
 
 :func:`estimate_orientation` takes one window of events and returns an :class:`OrientationResult` holding the
 grasp-appropriate axis angle and every intermediate result (the ROI frame, I_s, the S(θ) curve, the candidates,
 their edge check and W_D). The per-step functions live in :mod:`dvsgrasp.orientation._prst`.
+
+=============  =======================================================================================
+method         what it is
+=============  =======================================================================================
+``paper``      PRST+NDIST as the paper writes it: S over the frame, every local maximum, edge check 0.5,
+               the 5° grid, no abstention
+``prst``       PRST+NDIST with our additions: I_s extended beyond the frame, edge check 0.65, only strong
+               symmetry axes compete on W_D, sub-grid refinement, abstention when S < 0.9
+``pca``        the paper's baseline: the first principal axis of the ROI's events
+``combined``   (the default) the object's events first (:func:`dvsgrasp.select.select_object`: no stray blob,
+               no second object), then ``prst`` on them, and of its strong symmetry axes the one along which
+               the object is longest; unreliable when the object is clearly elongated and its long axis (PCA)
+               disagrees with the symmetry axis
+=============  =======================================================================================
+
+Adding a method is one function ``(events, sensor_size, n_events, **options) -> OrientationResult`` and one
+:func:`register_method` call; the CLI choices, ``evaluate --real`` and the pipeline read :data:`METHODS`.
 
 Convention
 ----------
@@ -12,12 +29,13 @@ is an axis, so errors are circular mod 180° (:func:`angle_error`).
 
 from __future__ import annotations
 
-from typing import Any
+from dataclasses import dataclass, replace
+from typing import Any, Callable
 
 import numpy as np
 
 from ..errors import FormatError
-from ..events import EVENT_DTYPE, Recording
+from ..events import EVENT_DTYPE, Recording, make_events  # noqa: F401 (make_events: the doctest)
 from ..roi import DEFAULT_ROI_FRACTION, DEFAULT_ROI_SIZE, roi_frame
 from ..windows import BackgroundActivityFilter, background_activity_filter
 from ._pca import pca_axis
@@ -35,20 +53,64 @@ from ._prst import (
     symmetry_curve,
     weighted_distances,
 )
+from ..select import select_object
 from ._result import OrientationResult, angle_error, wrap_angle
 
 __all__ = [
     "estimate_orientation",
     "OrientationResult",
+    "OrientationMethod",
     "angle_error",
     "wrap_angle",
     "METHODS",
+    "DEFAULT_METHOD",
+    "register_method",
     "DEFAULT_NOISE_FILTER",
     "DEFAULT_MIN_SYMMETRY",
+    "ELONGATED",
 ]
 
-#: The estimators :func:`estimate_orientation` knows.
-METHODS = ("prst", "pca")
+
+@dataclass(frozen=True)
+class OrientationMethod:
+    """One entry of :data:`METHODS`: ``estimate(events, sensor_size, n_events, **options)`` takes the window's
+    events after the noise filter (``n_events`` counts them before it) and returns an :class:`OrientationResult`
+    whose ``method`` is ``name``. ``label`` names it in tables; ``ours`` is False for the paper's methods."""
+
+    name: str
+    estimate: Callable[..., OrientationResult]
+    label: str
+    description: str = ""
+    ours: bool = True
+
+
+#: The estimators :func:`estimate_orientation` knows, by name (in the order tables list them).
+METHODS: dict[str, OrientationMethod] = {}
+
+#: The method :func:`estimate_orientation` and the pipeline use unless told otherwise.
+DEFAULT_METHOD = "combined"
+
+#: ``combined``: an object whose principal axes' spread ratio √(λ1/λ2) reaches this is clearly elongated, so its
+#: long axis is its grasp axis; a symmetry axis more than 10° away is a conflict (chosen: docs/orientation.md).
+ELONGATED = 2.5
+
+
+def register_method(name: str, estimate: Callable[..., OrientationResult], label: str | None = None,
+                    description: str = "", ours: bool = True) -> OrientationMethod:
+    """Add an orientation method (or replace one of that name); returns its entry.
+
+    Examples
+    --------
+    >>> def vertical(events, sensor_size, n_events, **options):
+    ...     return OrientationResult(angle_deg=0.0, reliable=True, method="vertical", n_events=n_events)
+    >>> _ = register_method("vertical", vertical, "always vertical")
+    >>> estimate_orientation(make_events([0, 1, 2], [1, 2, 3], [1, 2, 3], [1, 1, 0]), method="vertical").angle_deg
+    0.0
+    >>> del METHODS["vertical"]
+    """
+    entry = OrientationMethod(name, estimate, label or name, description, ours)
+    METHODS[name] = entry
+    return entry
 
 #: Default of ``noise_filter``: no filter inside a single-window call (see docs/orientation.md for the
 #: evidence); the pipeline runs a streaming :class:`~dvsgrasp.windows.BackgroundActivityFilter` instead.
@@ -79,25 +141,10 @@ def _apply_noise_filter(ev: np.ndarray, sensor_size: tuple[int, int], noise_filt
 def estimate_orientation(
     events: Any,
     sensor_size: tuple[int, int] = (128, 128),
-    method: str = "prst",
+    method: str = DEFAULT_METHOD,
     *,
-    size: int = DEFAULT_ROI_SIZE,
-    fraction: float = DEFAULT_ROI_FRACTION,
-    sigma: float = DEFAULT_SIGMA,
-    n_axes: int = DEFAULT_N_AXES,
-    margin: int = DEFAULT_MARGIN,
-    stride: int = DEFAULT_STRIDE,
-    mirror_step: int = 2,
-    edge_threshold: float = DEFAULT_EDGE_THRESHOLD,
-    candidates: str = DEFAULT_CANDIDATES,
-    perpendicular_tol_deg: float = 15.0,
-    min_symmetry: float = DEFAULT_MIN_SYMMETRY,
-    refine: bool = True,
-    min_peak_symmetry: float = DEFAULT_MIN_PEAK_SYMMETRY,
     noise_filter: Any = DEFAULT_NOISE_FILTER,
-    pad_square: bool = True,
-    min_events: int = 10,
-    line_std_px: float = 0.5,
+    **options: Any,
 ) -> OrientationResult:
     """The grasp-appropriate orientation of the object seen in one window of events.
 
@@ -107,8 +154,14 @@ def estimate_orientation(
         One window (the paper: 2000 events). A Recording brings its own sensor size.
     sensor_size : (width, height)
         Used by the noise filter when ``events`` is a plain array.
-    method : {"prst", "pca"}
-        PRST+NDIST (the paper's method) or the PCA baseline (first principal axis of the ROI's events).
+    method : str
+        A name in :data:`METHODS`: ``"combined"`` (the default: object selection, then PRST+NDIST with our
+        additions, checked against the long axis), ``"prst"`` (PRST+NDIST with our additions), ``"paper"``
+        (PRST+NDIST as the paper writes it) or ``"pca"`` (the baseline: first principal axis of the ROI's events).
+        The options below are passed to it; PCA reads only the ROI's and the degeneracy checks'.
+    **options
+        The method's options; for the PRST-based methods (their defaults in brackets):
+
     size, fraction, pad_square
         The spatial ROI (:func:`dvsgrasp.roi.roi_frame`): a ``size × size`` frame of the box enclosing
         ``fraction`` of the events on every side of the centroid, padded to a square.
@@ -165,8 +218,12 @@ def estimate_orientation(
     ValueError
         ``method`` is unknown.
     """
-    if method not in METHODS:
-        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    entry = METHODS.get(method)
+    if entry is None:
+        raise ValueError(f"method must be one of {tuple(METHODS)}, got {method!r}")
+    unknown = set(options) - _OPTIONS
+    if unknown:
+        raise TypeError(f"estimate_orientation() got unexpected option(s) {sorted(unknown)}")
     if isinstance(events, Recording):
         sensor_size = events.sensor_size
         ev = events.events
@@ -175,48 +232,83 @@ def estimate_orientation(
     if not isinstance(ev, np.ndarray) or ev.dtype != EVENT_DTYPE:
         raise FormatError(f"expected an event array of dtype {EVENT_DTYPE} or a Recording, got {getattr(ev, 'dtype', type(ev))}")
     n_events = len(ev)
-
-    def unreliable(reason: str, angle: float = _NAN, **kw: Any) -> OrientationResult:
-        return OrientationResult(angle_deg=angle, reliable=False, method=method, reason=reason, n_events=n_events, **kw)
-
     if n_events == 0:
-        return unreliable("empty window")
+        return _unreliable(method, n_events, "empty window")
     ev = _apply_noise_filter(ev, sensor_size, noise_filter)
     if len(ev) == 0:
-        return unreliable("no event passed the noise filter")
+        return _unreliable(method, n_events, "no event passed the noise filter")
     x, y = ev["x"], ev["y"]
     if (x == x[0]).all() and (y == y[0]).all():
-        return unreliable("every event in one pixel", n_used=len(ev))
+        return _unreliable(method, n_events, "every event in one pixel", n_used=len(ev))
+    return entry.estimate(ev, tuple(sensor_size), n_events, **options)
 
-    roi = roi_frame(ev, size, fraction, pad_square=pad_square)
-    xi, yi = x[roi.inside], y[roi.inside]
-    n_used = len(xi)
+
+def _unreliable(method: str, n_events: int, reason: str, angle: float = _NAN, **kw: Any) -> OrientationResult:
+    return OrientationResult(angle_deg=angle, reliable=False, method=method, reason=reason, n_events=n_events, **kw)
+
+
+#: The PRST+NDIST options and their defaults (the ROI's and the degeneracy checks' are shared with PCA).
+_PRST_DEFAULTS: dict[str, Any] = dict(
+    size=DEFAULT_ROI_SIZE, fraction=DEFAULT_ROI_FRACTION, sigma=DEFAULT_SIGMA, n_axes=DEFAULT_N_AXES,
+    margin=DEFAULT_MARGIN, stride=DEFAULT_STRIDE, mirror_step=2, edge_threshold=DEFAULT_EDGE_THRESHOLD,
+    candidates=DEFAULT_CANDIDATES, perpendicular_tol_deg=15.0, min_symmetry=DEFAULT_MIN_SYMMETRY, refine=True,
+    min_peak_symmetry=DEFAULT_MIN_PEAK_SYMMETRY, pad_square=True, min_events=10, line_std_px=0.5,
+)
+_OPTIONS = frozenset(_PRST_DEFAULTS)
+
+#: The paper as written (docs/orientation.md, the ablation's first row), and no abstention: the paper has none.
+PAPER_OPTIONS: dict[str, Any] = dict(margin=0, min_symmetry=0.0, edge_threshold=0.5, refine=False,
+                                     min_peak_symmetry=0.0)
+
+
+def _roi_and_pca(ev: np.ndarray, o: dict[str, Any]) -> tuple[Any, int, float, np.ndarray, tuple[float, float], str]:
+    """The spatial ROI, the PCA axis of its events, and the degeneracy reason ("" when none)."""
+    roi = roi_frame(ev, o["size"], o["fraction"], pad_square=o["pad_square"])
+    xi, yi = ev["x"][roi.inside], ev["y"][roi.inside]
     pca_angle, eig, mean = pca_axis(xi, yi)
     reason = ""
-    if n_used < min_events:
-        reason = f"fewer than {min_events} events"
-    elif not np.sqrt(max(eig[1], 0.0)) >= line_std_px:
+    if len(xi) < o["min_events"]:
+        reason = f"fewer than {o['min_events']} events"
+    elif not np.sqrt(max(eig[1], 0.0)) >= o["line_std_px"]:
         reason = "the events lie on a single straight line"
+    return roi, len(xi), pca_angle, eig, mean, reason
 
-    if method == "pca":
-        return OrientationResult(
-            angle_deg=pca_angle,
-            reliable=not reason and np.isfinite(pca_angle),
-            method="pca",
-            reason=reason if np.isfinite(pca_angle) or reason else "fewer than two events in the ROI",
-            n_events=n_events,
-            n_used=n_used,
-            roi=roi,
-            centroid=mean,
-            eigenvalues=eig,
-        )
 
+def _elongation(eig: np.ndarray) -> float:
+    return float(np.sqrt(eig[0] / eig[1])) if eig[1] > 0 else float("inf")
+
+
+def _pca(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **options: Any) -> OrientationResult:
+    """The PCA baseline: the first principal axis of the ROI's events."""
+    o = {**_PRST_DEFAULTS, **options}
+    roi, n_used, pca_angle, eig, mean, reason = _roi_and_pca(ev, o)
+    return OrientationResult(
+        angle_deg=pca_angle,
+        reliable=not reason and np.isfinite(pca_angle),
+        method="pca",
+        reason=reason if np.isfinite(pca_angle) or reason else "fewer than two events in the ROI",
+        n_events=n_events,
+        n_used=n_used,
+        roi=roi,
+        centroid=mean,
+        eigenvalues=eig,
+        pca_deg=pca_angle,
+        elongation=_elongation(eig),
+    )
+
+
+def _prst(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **options: Any) -> OrientationResult:
+    """PRST+NDIST with our additions (the option defaults)."""
+    o = {**_PRST_DEFAULTS, **options}
+    roi, n_used, pca_angle, eig, mean, reason = _roi_and_pca(ev, o)
+    sigma, n_axes, mirror_step, candidates = o["sigma"], o["n_axes"], o["mirror_step"], o["candidates"]
     image = roi.image
     if np.count_nonzero(image) < 2:
-        return unreliable("fewer than two event pixels in the frame", n_used=n_used, roi=roi, eigenvalues=eig)
+        return _unreliable("prst", n_events, "fewer than two event pixels in the frame", n_used=n_used, roi=roi,
+                           eigenvalues=eig)
     smoothed = smooth(image, sigma)
     centroid = frame_centroid(image)
-    axes, sym, reflector = symmetry_curve(smoothed, centroid, n_axes, sigma, margin, stride)
+    axes, sym, reflector = symmetry_curve(smoothed, centroid, n_axes, sigma, o["margin"], o["stride"])
     centre = reflector.centre
     cand = local_maxima(sym)
     if len(cand) == 0:  # a flat S (a disc): every axis is as good; take the first maximum
@@ -225,7 +317,7 @@ def estimate_orientation(
     # the edge check and W_D on every mirror_step-th pixel: W_k varies over σ = 10 pixels
     mirrors = smoothed[None, ::mirror_step, ::mirror_step] * reflector.reflect_axes(cand, mirror_step)
     scores = edge_scores(mirrors, cand_deg)
-    ok = scores >= edge_threshold
+    ok = scores >= o["edge_threshold"]
     wd = weighted_distances(mirrors, cand_deg, centre, mirror_step)
     if candidates == "perpendicular":
         # a household object has one mirror axis or two perpendicular ones: the strongest axis, and the
@@ -237,18 +329,18 @@ def estimate_orientation(
         off = np.abs(((cand_deg - cand_deg[best]) % 180.0) - 90.0)
         off[best] = np.inf
         near = int(np.argmin(off))
-        if off[near] <= perpendicular_tol_deg:
+        if off[near] <= o["perpendicular_tol_deg"]:
             pool[near] = True
         passing = pool & ok
         if passing.any():
             pool = passing
     elif candidates == "strong":
         pool = ok if ok.any() else np.ones_like(ok)
-        if min_symmetry > 0:
+        if o["min_symmetry"] > 0:
             # of the candidates left, only the strong symmetry axes compete on W_D
             lo = float(sym.min())
             hi = float(sym[cand][pool].max())
-            pool = pool & ((sym[cand] - lo) >= min_symmetry * (hi - lo))
+            pool = pool & ((sym[cand] - lo) >= o["min_symmetry"] * (hi - lo))
     elif candidates == "all":
         pool = ok if ok.any() else np.ones_like(ok)
     else:
@@ -256,10 +348,10 @@ def estimate_orientation(
     j = int(np.argmin(np.where(pool, wd, np.inf)))
     grid_angle = float(cand_deg[j])
     peak = float(sym[cand[j]])
-    if not reason and peak < min_peak_symmetry:
-        reason = f"no strong mirror symmetry (S = {peak:.3f} < {min_peak_symmetry})"
+    if not reason and peak < o["min_peak_symmetry"]:
+        reason = f"no strong mirror symmetry (S = {peak:.3f} < {o['min_peak_symmetry']})"
     angle = grid_angle
-    if refine:
+    if o["refine"]:
         angle = grid_angle + refine_peak(sym, int(cand[j])) * (180.0 / n_axes)
     return OrientationResult(
         angle_deg=wrap_angle(angle),
@@ -282,4 +374,90 @@ def estimate_orientation(
         mirror=mirrors[j] if mirror_step == 1 else smoothed * reflector.reflect_axes(cand[j : j + 1])[0],
         centroid=centre,
         eigenvalues=eig,
+        pca_deg=pca_angle,
+        elongation=_elongation(eig),
     )
+
+
+def _paper(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **options: Any) -> OrientationResult:
+    """PRST+NDIST as the paper writes it (:data:`PAPER_OPTIONS` over any options given)."""
+    return replace(_prst(ev, sensor_size, n_events, **{**options, **PAPER_OPTIONS}), method="paper")
+
+
+#: ``combined``: the PRST candidates whose S rises at least this share of the way from S's minimum to the best
+#: candidate compete on their extent (chosen: docs/orientation.md).
+COMBINED_MIN_SYMMETRY = 0.5
+
+
+def _percentiles_2_98(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``np.percentile(a, (2, 98), axis=1)`` (its linear rule, to the last bit) from one partial sort: 4× faster."""
+    n = a.shape[1]
+    out = []
+    for q in (0.02, 0.98):
+        h = (n - 1) * q
+        k = int(np.floor(h))
+        out.append((k, min(k + 1, n - 1), h - k))
+    part = np.partition(a, sorted({i for k0, k1, _ in out for i in (k0, k1)}), axis=1)
+    res = []
+    for k0, k1, t in out:
+        lo, hi = part[:, k0], part[:, k1]
+        d = hi - lo
+        res.append(hi - d * (1 - t) if t >= 0.5 else lo + d * t)  # numpy's _lerp
+    return res[0], res[1]
+
+
+def _extent_ratios(x: np.ndarray, y: np.ndarray, angles_deg: np.ndarray) -> np.ndarray:
+    """Per axis: the points' length along it over their width across it (2nd to 98th percentile of each)."""
+    t = np.radians(np.asarray(angles_deg, dtype=np.float64))
+    c, s = np.cos(t), np.sin(t)
+    proj = np.concatenate([np.outer(-s, x) + np.outer(c, y), np.outer(c, x) + np.outer(s, y)])  # along; across
+    lo, hi = _percentiles_2_98(proj)
+    span = hi - lo
+    k = len(t)
+    return span[:k] / np.maximum(span[k:], 1e-9)
+
+
+def _combined(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **options: Any) -> OrientationResult:
+    """The default: the object's events, their strong symmetry axes, the one along the object's length.
+
+    Why: stray blobs and a second object pull the 98 % box and the symmetry off the object (the real pens), so
+    the object is found first (:func:`~dvsgrasp.select.select_object`). On its events PRST finds the mirror
+    axes; a box-like or squat object has two strong ones, and W_D hardly tells them apart (a 1.2 : 1 box), so of
+    the strong candidates (S at least ``COMBINED_MIN_SYMMETRY`` of the way up) the one along which the object
+    is longest compared with its width wins. For a clearly elongated object (√(λ1/λ2) ≥ ``ELONGATED``) the long
+    axis is the grasp axis too, so a symmetry axis more than 10° from it is a conflict: ``reliable=False``.
+    """
+    sel = select_object(ev, sensor_size)
+    kept = int(sel.mask.sum())
+    used = ev if kept == len(ev) or kept < 20 else ev[sel.mask]
+    r = _prst(used, sensor_size, n_events, **options)
+    if r.reliable and len(r.candidates_deg) > 1:
+        axes = list(r.axes_deg)
+        idx = np.array([axes.index(a) for a in r.candidates_deg])
+        s = r.symmetry[idx]
+        ok = r.edge_ok if r.edge_ok.any() else np.ones(len(idx), dtype=bool)
+        lo, hi = float(r.symmetry.min()), float(s[ok].max())
+        pool = np.flatnonzero(ok & ((s - lo) >= COMBINED_MIN_SYMMETRY * (hi - lo)))
+        if len(pool) > 1:
+            x = used["x"][r.roi.inside].astype(np.float64)
+            y = used["y"][r.roi.inside].astype(np.float64)
+            j = int(pool[np.argmax(_extent_ratios(x, y, r.candidates_deg[pool]))])
+            if j != r.chosen:
+                grid = float(r.candidates_deg[j])
+                angle = grid + (refine_peak(r.symmetry, int(idx[j])) * (180.0 / len(axes)) if options.get("refine", True)
+                                else 0.0)
+                r = replace(r, angle_deg=wrap_angle(angle), chosen=j, grid_angle_deg=grid,
+                            peak_symmetry=float(s[j]), mirror=None)
+    reason = r.reason
+    if not reason and r.elongation >= ELONGATED and angle_error(r.angle_deg, r.pca_deg) > 10.0:
+        reason = (f"the symmetry axis ({r.angle_deg:+.1f}°) and the long axis ({r.pca_deg:+.1f}°) of an elongated "
+                  "object disagree")
+    return replace(r, method="combined", reliable=not reason, reason=reason, selected_share=sel.share)
+
+
+register_method("combined", _combined, "combined (ours)",
+                "object selection, then PRST+NDIST with our additions, checked against the long axis")
+register_method("prst", _prst, "PRST+NDIST (ours)", "PRST+NDIST with our additions (docs/orientation.md)")
+register_method("paper", _paper, "PRST+NDIST (paper)", "PRST+NDIST as the paper writes it", ours=False)
+register_method("pca", _pca, "PCA", "the first principal axis of the ROI's events (the paper's baseline)",
+                ours=False)

@@ -43,7 +43,8 @@ class OrientationResult:
         False for degenerate windows (fewer than ``min_events`` events, one pixel, a single straight line) and,
         for PRST, when the chosen axis' S is below ``min_peak_symmetry`` (clutter, no single object).
     method : str
-        ``"prst"`` or ``"pca"``.
+        The name of the method in :data:`dvsgrasp.orientation.METHODS` (``"combined"``, ``"prst"``, ``"paper"``,
+        ``"pca"``...).
     reason : str
         Why the estimate is not reliable ("" when it is).
     n_events : int
@@ -74,12 +75,20 @@ class OrientationResult:
     smoothed : ndarray or None, shape (size, size)
         PRST: I_s = exp(−f_d(I)² / σ²) (eq. 1), ``smoothed[v, u]``.
     mirror : ndarray or None, shape (size, size)
-        PRST: the chosen candidate's mirror matrix W_k = I_s ∘ Γ(I_s) (eq. 3).
+        PRST: the chosen candidate's mirror matrix W_k = I_s ∘ Γ(I_s) (eq. 3); None when ``combined`` chose
+        another candidate than PRST's W_D.
     centroid : (u, v)
         PRST: the centroid of the frame's event pixels, through which every axis passes (frame coordinates).
         PCA: the mean of the ROI events (sensor coordinates).
     eigenvalues : ndarray, shape (2,)
         PCA: the covariance eigenvalues (sensor pixels², largest first); also filled for PRST (degeneracy check).
+    pca_deg : float
+        Every method: the first principal axis of the ROI's events (the PCA estimate), same convention.
+    elongation : float
+        Every method: √(λ1/λ2) of those events (1 = round; a pen is about 5).
+    selected_share : float
+        ``combined``: the share of the window's (filtered) events kept as the object (1.0: nothing dropped);
+        NaN for the methods without object selection.
     """
 
     angle_deg: float
@@ -102,6 +111,9 @@ class OrientationResult:
     mirror: np.ndarray | None = None
     centroid: tuple[float, float] = (float("nan"), float("nan"))
     eigenvalues: np.ndarray = field(default_factory=lambda: np.full(2, np.nan))
+    pca_deg: float = float("nan")
+    elongation: float = float("nan")
+    selected_share: float = float("nan")
 
     def to_dict(self, diagnostics: bool = False) -> dict[str, Any]:
         """JSON-ready summary: ``angle_deg`` (None for NaN), ``reliable``, ``method``, ``reason``, counts;
@@ -116,7 +128,7 @@ class OrientationResult:
             d["reason"] = self.reason
         d["n_events"] = int(self.n_events)
         d["n_used"] = int(self.n_used)
-        if diagnostics and self.method == "prst":
+        if diagnostics and len(self.axes_deg):
             d["axes_deg"] = [float(v) for v in self.axes_deg]
             d["symmetry"] = [round(float(v), 5) for v in self.symmetry]
             d["candidates_deg"] = [float(v) for v in self.candidates_deg]

@@ -1,0 +1,159 @@
+"""Object selection (before the ROI): which events of a window belong to the object, not to stray blobs or a
+second object.
+
+The paper's 98 % box takes every event of the window. On a real camera a window also holds stray blobs (a
+reflection, flicker, the background behind a moving object) and sometimes a second object; both pull the box and
+the symmetry away from the object. :func:`select_object` keeps the object's cluster:
+
+1. the pixels that fired are dilated by ``grow`` pixels (3 on a 128-pixel sensor, scaled with the sensor), so
+   that the pieces of one outline join — a DVS sees only the edges that cross the motion, so an outline falls
+   apart into pieces a few pixels apart;
+2. 8-connected components of that mask; the one holding the most events is the object's core;
+3. other components are kept when they hold at least ``min_share`` of the core's events (not a stray blob) and
+   lie within ``max_gap`` × the core's bounding-box diagonal of the core's box (not a second object further away).
+
+Chosen on the benchmark's seen classes and the development real recordings (docs/orientation.md); the numbers
+are ``DEFAULT_GROW_PX``, ``DEFAULT_MIN_SHARE`` and ``DEFAULT_MAX_GAP``.
+
+Convention
+----------
+Events are :data:`dvsgrasp.events.EVENT_DTYPE` arrays, x right, y up; masks are over events (``(n,)`` bool).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+__all__ = ["Selection", "select_object", "components", "DEFAULT_GROW_PX", "DEFAULT_MIN_SHARE", "DEFAULT_MAX_GAP"]
+
+#: Dilation that joins an outline's pieces, pixels on a 128-pixel-wide sensor (scaled with the sensor's size).
+DEFAULT_GROW_PX = 3
+#: A component joins the object when it holds at least this share of the core component's events.
+DEFAULT_MIN_SHARE = 0.1
+#: ... and its bounding box lies within this share of the core's box diagonal from the core's box.
+DEFAULT_MAX_GAP = 0.3
+
+_EIGHT = np.ones((3, 3), dtype=bool)
+
+
+@dataclass(frozen=True)
+class Selection:
+    """Which events of a window are the object.
+
+    Attributes
+    ----------
+    mask : ndarray of bool, shape (n,)
+        True for the object's events.
+    share : float
+        ``mask.mean()``: the object's share of the window's events (1.0 when nothing was dropped).
+    n_components : int
+        Components after the dilation (1: one cluster; more: stray blobs or other objects).
+    n_kept : int
+        Components kept as the object.
+    """
+
+    mask: np.ndarray
+    share: float
+    n_components: int
+    n_kept: int
+
+
+def _dilate(mask: np.ndarray, r: int) -> np.ndarray:
+    """Binary dilation by a (2r+1)² square (as r 3×3 dilations), by shifted ORs along each axis: a few µs on a
+    128 × 128 sensor where scipy's filters take ten times as long."""
+    h, w = mask.shape
+    pad = np.zeros((h + 2 * r, w), dtype=bool)
+    pad[r : r + h] = mask
+    rows = pad[0:h].copy()
+    for k in range(1, 2 * r + 1):
+        rows |= pad[k : k + h]
+    pad = np.zeros((h, w + 2 * r), dtype=bool)
+    pad[:, r : r + w] = rows
+    out = pad[:, 0:w].copy()
+    for k in range(1, 2 * r + 1):
+        out |= pad[:, k : k + w]
+    return out
+
+
+def components(events: np.ndarray, sensor_size: tuple[int, int], grow: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The 8-connected components of the pixels that fired, dilated by ``grow`` pixels.
+
+    Returns ``(per_event, counts, labels)``: each event's component (1..K), the events per component (index 0,
+    the background, holds 0) and the ``(height, width)`` label image.
+    """
+    w, h = int(sensor_size[0]), int(sensor_size[1])
+    x = events["x"].astype(np.intp)
+    y = events["y"].astype(np.intp)
+    fired = np.zeros((h, w), dtype=bool)
+    fired[y, x] = True
+    if grow > 0:
+        fired = _dilate(fired, grow)
+    lab, n_lab = ndimage.label(fired, structure=_EIGHT)
+    per_event = lab[y, x]
+    counts = np.bincount(per_event, minlength=n_lab + 1)
+    counts[0] = 0
+    return per_event, counts, lab
+
+
+def select_object(
+    events: np.ndarray,
+    sensor_size: tuple[int, int],
+    *,
+    grow_px: int = DEFAULT_GROW_PX,
+    min_share: float = DEFAULT_MIN_SHARE,
+    max_gap: float = DEFAULT_MAX_GAP,
+) -> Selection:
+    """The object's events in one window (module notes).
+
+    Parameters
+    ----------
+    events : ndarray of EVENT_DTYPE
+        One window, after the noise filter.
+    sensor_size : (width, height)
+    grow_px : int
+        Dilation in pixels for a 128-pixel sensor; ``round(grow_px × max(width, height) / 128)`` on others.
+    min_share, max_gap : float
+        See the module notes.
+
+    Returns
+    -------
+    Selection
+        An empty window gives an empty mask and share 0.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dvsgrasp.events import make_events
+    >>> x = np.r_[np.full(50, 20), 100]                   # a line of 50 events and one stray event
+    >>> y = np.r_[np.arange(10, 60), 100]
+    >>> sel = select_object(make_events(np.arange(51), x, y, np.ones(51)), (128, 128))
+    >>> int(sel.mask.sum()), sel.n_components
+    (50, 2)
+    """
+    n = len(events)
+    if n == 0:
+        return Selection(np.zeros(0, dtype=bool), 0.0, 0, 0)
+    w, h = int(sensor_size[0]), int(sensor_size[1])
+    grow = max(1, int(round(grow_px * max(w, h) / 128.0)))
+    per_event, counts, lab = components(events, (w, h), grow)
+    n_lab = len(counts) - 1
+    core = int(np.argmax(counts))
+    keep = counts >= min_share * counts[core]
+    keep[0] = False
+    if n_lab > 1 and keep.sum() > 1:
+        boxes = ndimage.find_objects(lab)
+        cy, cx = boxes[core - 1]
+        reach = max_gap * np.hypot(cy.stop - cy.start, cx.stop - cx.start)
+        for j in np.flatnonzero(keep):
+            if j == core:
+                continue
+            by, bx = boxes[j - 1]
+            gap_y = max(by.start - cy.stop, cy.start - by.stop, 0)
+            gap_x = max(bx.start - cx.stop, cx.start - bx.stop, 0)
+            if np.hypot(gap_x, gap_y) > reach:
+                keep[j] = False  # a second object, further away than the object's own size
+    mask = keep[per_event]
+    return Selection(mask, float(mask.mean()), int(n_lab), int(keep.sum()))
