@@ -26,11 +26,16 @@ import time
 
 import numpy as np
 
-from dvsgrasp.grasp import SEEN_CLASSES, exact_set_ceiling, grasp_metrics, load_grasp_data
+from dvsgrasp.grasp import SEEN_CLASSES, exact_set_ceiling, grasp_metrics, load_grasp_data, paper_rule_accuracy
 from dvsgrasp.grasp._model import DEFAULT_ARCH
 from dvsgrasp.grasp._train import DEFAULT_TRAINING, class_folds, split_windows, torch_probabilities, train_network
 
-KEYS = ("paper_rule", "exact_set", "ece")
+KEYS = ("paper_rule", "paper_rule_applicable", "exact_set", "ece")
+
+
+def _metrics(p: np.ndarray, classes: np.ndarray) -> dict[str, float]:
+    """grasp_metrics, plus the paper's rule with the Table I decision rule (dvsgrasp.grasp.decide)."""
+    return {**grasp_metrics(p, classes), "paper_rule_applicable": paper_rule_accuracy(p, classes, "applicable")}
 
 
 def _pooled(parts: list[tuple[int, dict]]) -> dict[str, float]:
@@ -71,12 +76,12 @@ def main() -> int:
                 for col, d in tests.items():
                     p = torch_probabilities(net, d.inputs)
                     probs[col].append(p)
-                    cols[col]["single"].append((len(d), grasp_metrics(p, d.classes)))
+                    cols[col]["single"].append((len(d), _metrics(p, d.classes)))
                 single = grasp_metrics(probs["pseudo_unseen"][-1], tests["pseudo_unseen"].classes)
                 print(f"{name}: held out {', '.join(held)}, seed {seed}: pseudo-unseen paper rule "
                       f"{100 * single['paper_rule']:.2f}, exact set {100 * single['exact_set']:.2f} ({time.perf_counter() - t0:.0f} s)", flush=True)
             for col, d in tests.items():
-                cols[col]["ensemble"].append((len(d), grasp_metrics(np.mean(probs[col], axis=0), d.classes)))
+                cols[col]["ensemble"].append((len(d), _metrics(np.mean(probs[col], axis=0), d.classes)))
         results[name] = {
             "spec": spec,
             "seeds": seeds,
@@ -84,15 +89,17 @@ def main() -> int:
             "pseudo_unseen_exact_set_ceiling": sum(k * c for k, c in ceiling) / sum(k for k, _ in ceiling),
         }
 
-    print("\n| candidate | scoring | pseudo-unseen paper rule | pseudo-unseen exact set | pseudo-unseen ECE | seen paper rule | seen exact set |")
-    print("|---|---|---|---|---|---|---|")
+    print("\n| candidate | scoring | pseudo-unseen paper rule (argmax) | (Table I rule) | pseudo-unseen exact set | "
+          "pseudo-unseen ECE | seen paper rule (argmax) | (Table I rule) | seen exact set |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for name, r in results.items():
         kinds = ["single"] + (["ensemble"] if len(seeds) > 1 else [])
         for kind in kinds:
             label = "one seed (mean over seeds)" if kind == "single" else f"mean of {len(seeds)} seeds' probabilities"
             u, s = r["pseudo_unseen"][kind], r["seen"][kind]
-            print(f"| {name} | {label} | {100 * u['paper_rule']:.2f} | {100 * u['exact_set']:.2f} | {u['ece']:.3f} | "
-                  f"{100 * s['paper_rule']:.2f} | {100 * s['exact_set']:.2f} |")
+            print(f"| {name} | {label} | {100 * u['paper_rule']:.2f} | {100 * u['paper_rule_applicable']:.2f} | "
+                  f"{100 * u['exact_set']:.2f} | {u['ece']:.3f} | {100 * s['paper_rule']:.2f} | "
+                  f"{100 * s['paper_rule_applicable']:.2f} | {100 * s['exact_set']:.2f} |")
     print(f"\nexact-set ceiling of the pseudo-unseen column: {100 * next(iter(results.values()))['pseudo_unseen_exact_set_ceiling']:.2f} %")
     if args.json:
         with open(args.json, "w") as f:

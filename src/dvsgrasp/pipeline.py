@@ -38,6 +38,7 @@ __all__ = [
 ]
 
 from .grasp import GRASPS
+from .grasp._decision import decide
 
 
 def axis_mean(angles_deg: Sequence[float], weights: Sequence[float] | None = None) -> tuple[float, float]:
@@ -70,7 +71,9 @@ class PipelineConfig:
     orientation : a method of :data:`dvsgrasp.orientation.METHODS` (default ``"combined"``; ``"prst"``: PRST+NDIST
         with our additions, ``"paper"``: as the paper writes it, ``"pca"``).
     noise_filter : apply the background-activity filter before the ROI.
-    min_window_score : a window abstains (``grasp`` = None) when its best head's probability is below this.
+    min_window_score : a window abstains (``grasp`` = None) when its decided grasp's probability is below this.
+    grasp_rule : how a grasp is decided from the heads (:data:`dvsgrasp.grasp.DECISION_RULES`): ``"argmax"`` (the
+        paper) or ``"applicable"`` (the grasp most likely applicable under Table I: tripod wherever power is).
     fuse_windows : the fused decision looks at the most recent this-many usable windows.
     min_windows : fewest usable windows before a command may issue.
     min_confidence : the fused probability of the chosen grasp must reach this.
@@ -84,6 +87,7 @@ class PipelineConfig:
     orientation: str = "combined"
     noise_filter: bool = True
     min_window_score: float = 0.5
+    grasp_rule: str = "argmax"
     fuse_windows: int = 5
     min_windows: int = 3
     min_confidence: float = 0.95
@@ -94,8 +98,11 @@ class PipelineConfig:
     def __post_init__(self) -> None:
         if self.n_events < 10:
             raise ValueError(f"n_events must be >= 10, got {self.n_events}")
+        from .grasp import DECISION_RULES
         from .orientation import METHODS
 
+        if self.grasp_rule not in DECISION_RULES:
+            raise ValueError(f"grasp_rule must be one of {DECISION_RULES}, got {self.grasp_rule!r}")
         if self.orientation not in METHODS:
             raise ValueError(f"orientation must be one of {tuple(METHODS)}, got {self.orientation!r}")
         if not 1 <= self.min_windows <= self.fuse_windows:
@@ -181,8 +188,11 @@ class Fuser:
             reason = "no window with a reliable orientation" if self.n_seen else "no complete window"
             return Decision(False, None, None, {}, 0.0, 0.0, None, 0, (), None, reason)
         mean_scores = {g: float(np.mean([w.scores[g] for w in recent])) for g in GRASPS}
-        grasp = max(GRASPS, key=lambda g: mean_scores[g])
-        agreement = sum(w.grasp == grasp for w in recent) / len(recent)
+        gi, gp = decide([mean_scores[g] for g in GRASPS], cfg.grasp_rule)
+        grasp = GRASPS[int(gi)]
+        # each window's own grasp under this config's rule (so that a replay with another rule is consistent)
+        own, own_p = decide([[w.scores[g] for g in GRASPS] for w in recent], cfg.grasp_rule)
+        agreement = float(np.mean((own == gi) & (own_p >= cfg.min_window_score)))
         angle, spread = axis_mean([w.angle_deg for w in recent])  # type: ignore[misc]
         problems = []
         if len(recent) < cfg.min_windows:
@@ -191,14 +201,14 @@ class Fuser:
             problems.append(f"angles disagree (spread {spread:.1f} deg > {cfg.max_spread_deg:g})")
         if agreement < cfg.min_agreement:
             problems.append(f"windows disagree on the grasp ({agreement:.0%} < {cfg.min_agreement:.0%})")
-        if mean_scores[grasp] < cfg.min_confidence:
-            problems.append(f"low confidence ({mean_scores[grasp]:.2f} < {cfg.min_confidence:g})")
+        if gp < cfg.min_confidence:
+            problems.append(f"low confidence ({float(gp):.2f} < {cfg.min_confidence:g})")
         return Decision(
             issued=not problems,
             angle_deg=round(angle, 3),
             grasp=grasp,
             scores={g: round(s, 6) for g, s in mean_scores.items()},
-            confidence=round(mean_scores[grasp], 6),
+            confidence=round(float(gp), 6),
             agreement=round(agreement, 6),
             spread_deg=round(spread, 3) if math.isfinite(spread) else None,
             n_windows=len(recent),
@@ -316,10 +326,10 @@ class Pipeline:
             x = grasp_input(used, orient.angle_deg, sensor_size=self.sensor_size, **self._input_kwargs)
             probs = np.asarray(self.model.predict(x[None]), dtype=float)[0]
             scores = {g: float(p) for g, p in zip(GRASPS, probs)}  # full precision: see to_json
-            best = int(np.argmax(probs))
-            confidence = float(probs[best])
+            best, p = decide(probs, cfg.grasp_rule)
+            confidence = float(p)
             if confidence >= cfg.min_window_score:
-                grasp = GRASPS[best]
+                grasp = GRASPS[int(best)]
         return WindowDecision(
             window=self._window_index,
             t_start_us=int(events["t"][0]),

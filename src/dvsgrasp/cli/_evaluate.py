@@ -102,7 +102,9 @@ def _table_iii(args: argparse.Namespace, report: Path) -> Any:
     print(f"Table III (paper's rule): CNN3 seen {100 * m['seen']['CNN3']['paper_rule']:.2f} %, unseen "
           f"{100 * m['unseen']['CNN3']['paper_rule']:.2f} %; k-NN (k=2) {100 * m['seen']['k-NN (k=2)']['paper_rule']:.2f} / "
           f"{100 * m['unseen']['k-NN (k=2)']['paper_rule']:.2f} %; exact set CNN3 {100 * m['seen']['CNN3']['exact_set']:.2f} / "
-          f"{100 * m['unseen']['CNN3']['exact_set']:.2f} % -> {report / 'table_iii.md'}")
+          f"{100 * m['unseen']['CNN3']['exact_set']:.2f} %; CNN3 with the Table I rule "
+          f"{100 * m['seen']['CNN3, Table I rule']['paper_rule']:.2f} / {100 * m['unseen']['CNN3, Table I rule']['paper_rule']:.2f} % "
+          f"-> {report / 'table_iii.md'}")
     for w in res["warnings"]:
         print(f"dvsgrasp: warning: {w}")
     return grasp_report_section(res)

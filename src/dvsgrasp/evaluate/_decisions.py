@@ -139,6 +139,12 @@ def evaluate_decisions(dataset_dir: str | Path, report_dir: str | Path, model_di
           for s in sorted({r["split"] for r in rows})}
     chosen_all = {s: next(r for r in results if r["split"] == s and all(r[k] == v for k, v in setting.items()))
                   for s in at}
+    # the same windows and thresholds with each other decision rule (the fuser re-decides from the scores)
+    from ..grasp import DECISION_RULES
+
+    other = {rule: {r["split"]: r for r in sweep_fusion(windows, rows, replace(base, grasp_rule=rule),
+                                                         {k: [current[k]] for k in GRID})}
+             for rule in DECISION_RULES if rule != base.grasp_rule}
     with open(report / "decisions.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(results[0]))
         w.writeheader()
@@ -148,14 +154,16 @@ def evaluate_decisions(dataset_dir: str | Path, report_dir: str | Path, model_di
              f"{TOLERANCE_DEG:g}°. Chosen on the seen split: the most commands with at most {100 * max_wrong:g} % wrong.",
              "", "| setting | split | approaches | commands issued | wrong commands | wrong grasp | wrong angle |",
              "|---|---|---:|---:|---:|---:|---:|"]
-    for label, table in (("defaults (PipelineConfig)", at), ("chosen on seen", chosen_all)):
+    tables = [(f"defaults (PipelineConfig, grasp_rule={base.grasp_rule})", at), ("chosen on seen", chosen_all)]
+    tables += [(f"defaults with grasp_rule={rule}", t) for rule, t in other.items()]
+    for label, table in tables:
         for s, r in table.items():
             lines.append(f"| {label}: " + ", ".join(f"{k}={r[k]:g}" for k in GRID) + f" | {s} | {r['approaches']} | "
                          f"{100 * r['issued_rate']:.1f} % | {100 * r['wrong_rate']:.2f} % | {r['wrong_grasp']} | "
                          f"{r['wrong_angle']} |")
     (report / "decisions.md").write_text("\n".join(lines) + "\n")
     out = {"defaults": {k: v for k, v in asdict(base).items()}, "at_defaults": at, "chosen": setting,
-           "at_chosen": chosen_all, "max_wrong": max_wrong, "n_recordings": len(rows)}
+           "at_chosen": chosen_all, "at_defaults_other_rules": other, "max_wrong": max_wrong, "n_recordings": len(rows)}
     (report / "decisions.json").write_text(json.dumps(out, indent=1))
     _plot(results, current, setting, report / "decisions.png")
     return out

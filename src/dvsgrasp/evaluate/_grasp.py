@@ -36,6 +36,8 @@ __all__ = ["evaluate_grasp", "grasp_report_section", "PAPER_TABLE_III"]
 PAPER_TABLE_III = {"seen": {"CNN3": 98.36, "k-NN (k=2)": 95.11}, "unseen": {"CNN3": 99.47, "k-NN (k=2)": 90.93}}
 
 _COLUMNS = ("seen", "unseen")
+#: Table III's name for the CNN heads decided by the ``"applicable"`` rule.
+APPLICABLE = "CNN3, Table I rule"
 
 
 def _split_of(data: GraspData, meta: dict[str, Any]) -> dict[str, np.ndarray]:
@@ -163,15 +165,20 @@ def evaluate_grasp(
         }
         knn_k[col] = knn.predict_many_k(d.inputs, sorted(set(ks) | {2})) if len(d) else {k: np.zeros((0, 3), np.float32) for k in ks}
         scores[col]["k-NN (k=2)"] = knn_k[col][2]
-    names = ("CNN3", "k-NN (k=2)", "always tripod")
-    thresholds = {"CNN3": cnn.thresholds, "k-NN (k=2)": knn.thresholds, "always tripod": np.full(3, 0.5)}
-    metrics = {col: {n: grasp_metrics(scores[col][n], tests[col].classes, thresholds[n]) for n in names} for col in _COLUMNS}
+        scores[col][APPLICABLE] = scores[col]["CNN3"]  # the same heads, decided by the Table I rule
+    names = ("CNN3", APPLICABLE, "k-NN (k=2)", "always tripod")
+    thresholds = {"CNN3": cnn.thresholds, APPLICABLE: cnn.thresholds, "k-NN (k=2)": knn.thresholds,
+                  "always tripod": np.full(3, 0.5)}
+    rules = {APPLICABLE: "applicable"}
+    metrics = {col: {n: grasp_metrics(scores[col][n], tests[col].classes, thresholds[n], rules.get(n, "argmax"))
+                     for n in names} for col in _COLUMNS}
     k_metrics = {col: {int(k): grasp_metrics(knn_k[col][k], tests[col].classes, 0.5) for k in ks} for col in _COLUMNS}
     ceiling = {col: exact_set_ceiling(train.classes, tests[col].classes) for col in _COLUMNS}
 
     files: list[str] = []
     # Table III — the paper's rule
-    header = ["test column", "windows", "CNN3", "k-NN (k=2)", "always tripod", "paper CNN3", "paper k-NN (k=2)"]
+    header = ["test column", "windows", "CNN3", APPLICABLE, "k-NN (k=2)", "always tripod", "paper CNN3",
+              "paper k-NN (k=2)"]
     rows = [
         [f"{col} classes", metrics[col]["CNN3"]["n"], *(_pct(metrics[col][n]["paper_rule"]) for n in names),
          f"{PAPER_TABLE_III[col]['CNN3']:.2f}", f"{PAPER_TABLE_III[col]['k-NN (k=2)']:.2f}"]
@@ -181,7 +188,9 @@ def evaluate_grasp(
         "# Table III — grasp-type detection (the paper's rule)\n",
         "Accuracy (%) of the decision = the head with the highest probability; correct when it is one of the "
         "grasps Table I assigns to the object's class. *Always tripod* answers tripod for every window: it is "
-        "correct for every unseen class, which is why the set metrics below are the ones to judge by.\n",
+        "correct for every unseen class, which is why the set metrics below are the ones to judge by. "
+        f"*{APPLICABLE}*: the same heads, deciding the grasp most likely applicable under Table I (tripod "
+        "wherever power wins: every power class allows tripod; `dvsgrasp.grasp.decide`).\n",
         _md_table(header, rows),
     ]
     if warnings:
@@ -226,7 +235,8 @@ def evaluate_grasp(
     files += ["grasp_sets.md", "grasp_sets.csv", "grasp_knn_k.csv"]
 
     # per class
-    pc_header = ["class", "column", "windows", "assigned", "CNN3 paper rule", "CNN3 exact set", "k-NN paper rule", "k-NN exact set"]
+    pc_header = ["class", "column", "windows", "assigned", "CNN3 paper rule", "CNN3 exact set", "CNN3 Table I rule",
+                 "k-NN paper rule", "k-NN exact set"]
     pc_rows = []
     per_class: dict[str, Any] = {}
     for col in _COLUMNS:
@@ -234,10 +244,12 @@ def evaluate_grasp(
         for c in [c for c in CLASSES if c in set(d.classes)]:
             m = d.classes == c
             mc = grasp_metrics(scores[col]["CNN3"][m], d.classes[m], cnn.thresholds)
+            ma = grasp_metrics(scores[col]["CNN3"][m], d.classes[m], cnn.thresholds, "applicable")
             mk = grasp_metrics(scores[col]["k-NN (k=2)"][m], d.classes[m], 0.5)
-            per_class[c] = {"column": col, "n": int(m.sum()), "CNN3": mc, "k-NN (k=2)": mk}
+            per_class[c] = {"column": col, "n": int(m.sum()), "CNN3": mc, APPLICABLE: ma, "k-NN (k=2)": mk}
             pc_rows.append([c, col, int(m.sum()), "+".join(g for g in GRASPS if g in TABLE_I[c]),
-                            _pct(mc["paper_rule"]), _pct(mc["exact_set"]), _pct(mk["paper_rule"]), _pct(mk["exact_set"])])
+                            _pct(mc["paper_rule"]), _pct(mc["exact_set"]), _pct(ma["paper_rule"]),
+                            _pct(mk["paper_rule"]), _pct(mk["exact_set"])])
     _write_csv(report_dir / "grasp_per_class.csv", pc_header, pc_rows)
     files.append("grasp_per_class.csv")
 

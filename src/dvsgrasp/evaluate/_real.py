@@ -96,7 +96,7 @@ def _circ_mean(angles: Sequence[float]) -> float:
 
 def _file_results(item: dict[str, Any], model: Any, methods: Sequence[str], n_events: int,
                   layout: dict[str, Any], angles: Sequence[float]) -> dict[str, Any]:
-    from ..grasp import GRASPS
+    from ..grasp import DECISION_RULES, GRASPS, decide
     from ..io import read_events
     from ..labels import labelled_angles
     from ..orientation import angle_error, estimate_orientation
@@ -176,11 +176,13 @@ def _file_results(item: dict[str, Any], model: Any, methods: Sequence[str], n_ev
     g: dict[str, Any] = {"n_scored": len(scored), "decided": {}}
     if scored:
         s = np.array([[w.scores[x] for x in GRASPS] for w in scored])
-        best = np.argmax(s, axis=1)
+        best, _ = decide(s, pipe.config.grasp_rule)
+        g["rule"] = pipe.config.grasp_rule
         g["decided"] = {x: float(np.mean(best == i)) for i, x in enumerate(GRASPS)}
         if labels is not None:
             target = np.array([x in labels.grasps for x in GRASPS])
             g["applicable"] = float(np.mean(target[best]))
+            g["applicable_by_rule"] = {rule: float(np.mean(target[decide(s, rule)[0]])) for rule in DECISION_RULES}
             g["exact_set"] = float(np.mean(((s >= model.thresholds) == target).all(axis=1)))
     res["grasp"] = g
     cmd: dict[str, Any] = {"issued": decision.issued, "grasp": decision.grasp, "angle_deg": decision.angle_deg,

@@ -14,6 +14,7 @@ only when called.
 from __future__ import annotations
 
 from ._base import GraspModel
+from ._decision import DECISION_RULES, DEFAULT_RULE, decide
 from ._input import INPUT_SIZE, grasp_input, grasp_inputs
 from ._knn import KnnGraspModel
 from ._metrics import (
@@ -52,6 +53,9 @@ __all__ = [
     "grasp_targets",
     "is_correct",
     "paper_rule_correct",
+    "decide",
+    "DECISION_RULES",
+    "DEFAULT_RULE",
     "INPUT_SIZE",
     "grasp_input",
     "grasp_inputs",

@@ -22,6 +22,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from ._decision import decide
 from ._taxonomy import GRASPS, grasp_index, grasp_targets, paper_rule_correct
 
 __all__ = [
@@ -49,10 +50,11 @@ def _mean(b: np.ndarray) -> float:
     return float(np.mean(b)) if b.size else float("nan")
 
 
-def paper_rule_accuracy(scores: Any, classes: Sequence[str]) -> float:
-    """Fraction of windows whose arg-max grasp is one of the class's assigned grasps (the paper's Table III)."""
+def paper_rule_accuracy(scores: Any, classes: Sequence[str], rule: str = "argmax") -> float:
+    """Fraction of windows whose decided grasp is one of the class's assigned grasps (the paper's Table III, whose
+    decision is the arg-max; ``rule`` as :func:`dvsgrasp.grasp.decide`)."""
     s = _scores(scores)
-    return _mean(paper_rule_correct(np.argmax(s, axis=1), list(classes)))
+    return _mean(paper_rule_correct(decide(s, rule)[0], list(classes)))
 
 
 def exact_set_accuracy(sets: Any, classes: Sequence[str]) -> float:
@@ -141,8 +143,9 @@ def decision_confusion(scores: Any, classes: Sequence[str], class_order: Sequenc
     return out
 
 
-def grasp_metrics(scores: Any, classes: Sequence[str], thresholds: Any = 0.5) -> dict[str, Any]:
-    """Every Table III metric for one classifier on one set of windows.
+def grasp_metrics(scores: Any, classes: Sequence[str], thresholds: Any = 0.5, rule: str = "argmax") -> dict[str, Any]:
+    """Every Table III metric for one classifier on one set of windows (``rule``: the decision of the paper's rule;
+    the set metrics and calibration do not depend on it).
 
     Returns
     -------
@@ -157,7 +160,7 @@ def grasp_metrics(scores: Any, classes: Sequence[str], thresholds: Any = 0.5) ->
     bal = per_head_balanced_accuracy(sets, classes)
     return {
         "n": len(classes),
-        "paper_rule": paper_rule_accuracy(s, classes),
+        "paper_rule": paper_rule_accuracy(s, classes, rule),
         "exact_set": exact_set_accuracy(sets, classes),
         "head_accuracy": {g: float(a) for g, a in zip(GRASPS, acc)},
         "head_balanced_accuracy": {g: float(b) for g, b in zip(GRASPS, bal)},

@@ -1,0 +1,83 @@
+"""The hand's grasp from the three heads' probabilities: the paper's arg-max, or the grasp most likely applicable.
+
+Convention
+----------
+``scores`` are ``(n, 3)`` (or ``(3,)``) probabilities in :data:`GRASPS` order, each head's probability that its
+grasp is applicable to the object. A rule returns the chosen column and the probability it stands on.
+
+Rules (:data:`DECISION_RULES`):
+
+- ``"argmax"`` — the paper: the head with the highest probability.
+- ``"applicable"`` — ours: the grasp with the highest probability of being *applicable*, using Table I's
+  structure. Every class that allows power also allows tripod (Table I has no power-only class), so for any
+  object P(tripod applicable) ≥ P(power applicable): a head that ranks power above tripod contradicts Table I,
+  and tripod is applicable wherever power is. The rule therefore scores tripod with ``max(p_tripod, p_power)`` and
+  decides between pinch and that; power is never the answer (where both fit, Table I's tripod fits too).
+  Parameter-free: nothing was tuned. Under the paper's rule it can only gain on the argmax (a power decision is
+  replaced by tripod, applicable wherever power was); it never changes a pinch decision.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ._taxonomy import GRASPS
+
+__all__ = ["DECISION_RULES", "DEFAULT_RULE", "decide"]
+
+#: The decision rules :func:`decide` knows.
+DECISION_RULES = ("argmax", "applicable")
+#: The rule the pipeline and the evaluation use unless told otherwise.
+DEFAULT_RULE = "argmax"
+
+_POWER, _PINCH, _TRIPOD = (GRASPS.index(g) for g in ("power", "pinch", "tripod"))
+
+
+def decide(scores: Any, rule: str = DEFAULT_RULE) -> tuple[np.ndarray, np.ndarray]:
+    """The chosen grasp (column index into :data:`GRASPS`) and its probability, per row of ``scores``.
+
+    Parameters
+    ----------
+    scores : array, shape (n, 3) or (3,)
+    rule : {"argmax", "applicable"}
+        See the module notes.
+
+    Returns
+    -------
+    (index, probability) : ndarrays of shape (n,) (int, float64); 0-d for a single row of scores.
+
+    Raises
+    ------
+    ValueError
+        Unknown rule, or scores not of width 3.
+
+    Examples
+    --------
+    >>> decide([0.9, 0.2, 0.7], "argmax")            # power wins the arg-max
+    (array(0), array(0.9))
+    >>> decide([0.9, 0.2, 0.7], "applicable")        # tripod is applicable wherever power is
+    (array(2), array(0.9))
+    >>> decide([0.1, 0.8, 0.3], "applicable")        # pinch stays pinch
+    (array(1), array(0.8))
+    """
+    s = np.asarray(scores, dtype=np.float64)
+    single = s.ndim == 1
+    s2 = s[None] if single else s
+    if s2.ndim != 2 or s2.shape[1] != len(GRASPS):
+        raise ValueError(f"scores must have shape (n, {len(GRASPS)}), got {s.shape}")
+    if rule == "argmax":
+        idx = np.argmax(s2, axis=1)
+        p = s2[np.arange(len(s2)), idx]
+    elif rule == "applicable":
+        tripod = np.maximum(s2[:, _TRIPOD], s2[:, _POWER])
+        pinch = s2[:, _PINCH]
+        choose_pinch = pinch > tripod
+        idx = np.where(choose_pinch, _PINCH, _TRIPOD)
+        p = np.where(choose_pinch, pinch, tripod)
+    else:
+        raise ValueError(f"rule must be one of {DECISION_RULES}, got {rule!r}")
+    if single:
+        return np.asarray(idx[0]), np.asarray(p[0])
+    return idx, p

@@ -1,0 +1,60 @@
+"""The decision rules (dvsgrasp.grasp.decide): the paper's arg-max and the grasp most likely applicable."""
+
+from __future__ import annotations
+
+import doctest
+
+import numpy as np
+import pytest
+
+import dvsgrasp.grasp._decision as decision_module
+from dvsgrasp.grasp import CLASSES, GRASPS, TABLE_I, decide, paper_rule_correct
+from dvsgrasp.pipeline import Fuser, PipelineConfig, WindowDecision
+
+
+def test_the_docstring_examples_run():
+    assert doctest.testmod(decision_module).failed == 0
+
+
+def test_table_i_has_no_power_only_class():
+    """The rule rests on this: wherever power is applicable, tripod is too."""
+    assert all("tripod" in TABLE_I[c] for c in CLASSES if "power" in TABLE_I[c])
+
+
+def test_the_applicable_rule_is_never_worse_than_argmax_under_the_papers_rule():
+    rng = np.random.default_rng(0)
+    s = rng.random((5000, 3))
+    s[::7, 0] = 1.0  # saturated power heads, the ties of docs/grasp.md
+    a, _ = decide(s, "argmax")
+    b, pb = decide(s, "applicable")
+    assert not (b == GRASPS.index("power")).any()
+    assert (b[a == GRASPS.index("pinch")] == GRASPS.index("pinch")).all()  # a pinch decision stays pinch
+    for c in CLASSES:
+        ok_a = paper_rule_correct(a, [c] * len(s))
+        ok_b = paper_rule_correct(b, [c] * len(s))
+        assert (ok_b >= ok_a).all(), c
+    assert np.allclose(pb, np.where(b == 1, s[:, 1], np.maximum(s[:, 0], s[:, 2])))
+
+
+def test_unknown_rule_and_bad_shapes_are_refused():
+    with pytest.raises(ValueError, match="rule must be one of"):
+        decide([0.1, 0.2, 0.3], "vote")
+    with pytest.raises(ValueError, match="shape"):
+        decide(np.zeros((3, 2)))
+    with pytest.raises(ValueError, match="grasp_rule"):
+        PipelineConfig(grasp_rule="vote")
+
+
+def _window(k, scores):
+    return WindowDecision(window=k, t_start_us=k, t_end_us=k + 1, n_events=2000, n_used=2000, angle_deg=10.0,
+                          reliable=True, grasp=None, scores=dict(zip(GRASPS, scores)), confidence=0.0)
+
+
+def test_the_fuser_decides_and_agrees_by_its_configured_rule():
+    power_heavy = [0.99, 0.01, 0.97]  # a bottle-like window: power and tripod both confident
+    for rule, expected in (("argmax", "power"), ("applicable", "tripod")):
+        fuser = Fuser(PipelineConfig(grasp_rule=rule))
+        issued = [fuser.add(_window(k, power_heavy)) for k in range(3)]
+        d = issued[-1]
+        assert d is not None and d.issued and d.grasp == expected and d.agreement == 1.0
+        assert d.confidence == pytest.approx(0.99)
