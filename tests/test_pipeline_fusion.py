@@ -58,11 +58,17 @@ def test_fuser_abstains_on_low_confidence_and_unreliable_windows():
 
 
 def test_fuser_abstains_when_grasps_disagree():
-    f = Fuser(PipelineConfig())
+    f = Fuser(PipelineConfig(grasp_rule="argmax"))
     for k, g in enumerate(["pinch", "power", "pinch", "power", "tripod"]):
         f.add(_w(k, 0.0, grasp=g))
     d = f.final()
     assert not d.issued and "disagree on the grasp" in d.reason
+    # under the Table I rule power votes count for tripod (it fits wherever power does): pinch against tripod
+    f = Fuser(PipelineConfig())
+    for k, g in enumerate(["pinch", "power", "pinch", "tripod"]):
+        f.add(_w(k, 0.0, grasp=g))
+    d = f.final()
+    assert not d.issued and "disagree on the grasp (50% < 60%)" in d.reason
 
 
 def test_config_is_checked():

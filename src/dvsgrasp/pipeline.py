@@ -38,7 +38,7 @@ __all__ = [
 ]
 
 from .grasp import GRASPS
-from .grasp._decision import decide
+from .grasp._decision import DEFAULT_RULE, decide
 
 
 def axis_mean(angles_deg: Sequence[float], weights: Sequence[float] | None = None) -> tuple[float, float]:
@@ -72,8 +72,9 @@ class PipelineConfig:
         with our additions, ``"paper"``: as the paper writes it, ``"pca"``).
     noise_filter : apply the background-activity filter before the ROI.
     min_window_score : a window abstains (``grasp`` = None) when its decided grasp's probability is below this.
-    grasp_rule : how a grasp is decided from the heads (:data:`dvsgrasp.grasp.DECISION_RULES`): ``"argmax"`` (the
-        paper) or ``"applicable"`` (the grasp most likely applicable under Table I: tripod wherever power is).
+    grasp_rule : how a grasp is decided from the heads (:data:`dvsgrasp.grasp.DECISION_RULES`): ``"applicable"``
+        (the default: the grasp most likely applicable under Table I, tripod wherever power is; chosen by
+        leave-classes-out validation, docs/grasp.md) or ``"argmax"`` (the paper's decision).
     fuse_windows : the fused decision looks at the most recent this-many usable windows.
     min_windows : fewest usable windows before a command may issue.
     min_confidence : the fused probability of the chosen grasp must reach this.
@@ -87,7 +88,7 @@ class PipelineConfig:
     orientation: str = "combined"
     noise_filter: bool = True
     min_window_score: float = 0.5
-    grasp_rule: str = "argmax"
+    grasp_rule: str = DEFAULT_RULE
     fuse_windows: int = 5
     min_windows: int = 3
     min_confidence: float = 0.95

@@ -79,9 +79,6 @@ def _methods() -> tuple[str, ...]:
     return tuple(METHODS)
 
 
-#: The paper's Table II column each method is compared with.
-_PAPER_COLUMN = {"prst": 0, "paper": 0, "combined": 0, "pca": 1}
-
 #: The method variants of the ablation: from the paper as written to the shipped defaults (PRST+NDIST only).
 ABLATION: dict[str, dict[str, Any]] = {
     "paper: S over the frame, all maxima, edge 0.5, 5° grid": dict(margin=0, min_symmetry=0.0, edge_threshold=0.5, refine=False),

@@ -29,13 +29,14 @@ __all__ = ["DECISION_RULES", "DEFAULT_RULE", "decide"]
 
 #: The decision rules :func:`decide` knows.
 DECISION_RULES = ("argmax", "applicable")
-#: The rule the pipeline and the evaluation use unless told otherwise.
-DEFAULT_RULE = "argmax"
+#: The rule the pipeline uses unless told otherwise (chosen by leave-classes-out validation: docs/grasp.md).
+#: :func:`decide` itself and the paper's-rule metrics default to the paper's ``"argmax"``.
+DEFAULT_RULE = "applicable"
 
 _POWER, _PINCH, _TRIPOD = (GRASPS.index(g) for g in ("power", "pinch", "tripod"))
 
 
-def decide(scores: Any, rule: str = DEFAULT_RULE) -> tuple[np.ndarray, np.ndarray]:
+def decide(scores: Any, rule: str = "argmax") -> tuple[np.ndarray, np.ndarray]:
     """The chosen grasp (column index into :data:`GRASPS`) and its probability, per row of ``scores``.
 
     Parameters
