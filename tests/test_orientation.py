@@ -73,16 +73,17 @@ def test_pca_gives_the_first_principal_axis(angle):
     assert res.eigenvalues[0] > res.eigenvalues[1] > 0
 
 
-def test_pca_fails_on_a_wallet_where_prst_does_not():
-    # a 2 : 1.6 rectangle outline: PCA's first axis is unstable / diagonal-prone, PRST+NDIST finds the long side
+def test_pca_fails_on_a_bat_where_prst_does_not():
+    # a blade wider than tall on a short handle: the principal axis lies across the blade, while the only mirror
+    # axis runs along the handle (Table II's table-tennis bat: PCA 35.59 %, PRST 100 %)
     rng = np.random.default_rng(0)
-    errs = {"prst": [], "pca": []}
+    hits = {"prst": [], "combined": [], "pca": []}
     for a in rng.uniform(-90, 90, 12):
-        ev = shape_events("rectangle", a, seed=int(a * 10) % 1000, scale=1.0)
-        # widen the rectangle to 16 x 20 by scaling x in object space: rebuild from a wide outline
-        for m in errs:
-            errs[m].append(angle_error(estimate_orientation(ev, method=m).angle_deg, a))
-    assert np.mean(np.array(errs["prst"]) <= 10) >= np.mean(np.array(errs["pca"]) <= 10)
+        ev = shape_events("bat", a, seed=int(a * 10) % 1000)
+        for m in hits:
+            hits[m].append(angle_error(estimate_orientation(ev, method=m).angle_deg, a) <= 10)
+    assert np.mean(hits["prst"]) == 1.0 and np.mean(hits["combined"]) == 1.0
+    assert np.mean(hits["pca"]) <= 1 / 12
 
 
 def test_diagnostics_are_exposed_and_consistent():

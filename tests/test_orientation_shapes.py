@@ -44,6 +44,10 @@ def outline(shape: str, n: int = 4000) -> np.ndarray:
         bowl = _arc(0, 18, 9, 12, 0, 2 * np.pi, n // 2)
         handle = np.vstack([_segment((-2, -32), (-2, 6), n // 4), _segment((2, -32), (2, 6), n // 4)])
         return np.vstack([bowl, handle])
+    if shape == "bat":  # a table-tennis bat: a wide blade on a short handle; the grasp axis runs along the handle
+        blade = _arc(0, 6, 24, 17, 0, 2 * np.pi, int(n * 0.9))  # wider than tall, as a bat seen from its edge
+        handle = np.vstack([_segment((-3, -24), (-3, -11), n // 20), _segment((3, -24), (3, -11), n // 20)])
+        return np.vstack([blade, handle])
     if shape.startswith("box"):  # "box1.3": a rectangle 1.3 times as long as wide (squat), long axis along +y
         aspect = float(shape[3:])
         return _polygon([(-16, -16 * aspect), (16, -16 * aspect), (16, 16 * aspect), (-16, 16 * aspect)], n)

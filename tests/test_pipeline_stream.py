@@ -62,7 +62,11 @@ def test_a_clear_bar_issues_one_command_with_its_angle():
     hand = pipe.hand
     assert [c.type for c in hand.commands] == ["rotate_wrist", "set_grasp"]
     assert hand.state == {"angle_deg": final.angle_deg, "grasp": "pinch"}
-    assert windows[0].t_start_us == 0 or windows[0].t_start_us > 0
+    # window k holds events [kN, (k+1)N): its times are its first and last event's
+    ev = _bar_stream(angle_deg=30.0)
+    n = pipe.config.n_events
+    assert [(w.t_start_us, w.t_end_us) for w in windows] == [
+        (int(ev["t"][k * n]), int(ev["t"][(k + 1) * n - 1])) for k in range(len(windows))]
 
 
 def test_every_event_is_counted():
