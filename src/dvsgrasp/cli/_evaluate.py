@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from ..errors import DvsGraspError
-from ._types import add_layout_args, layout_kwargs, nonnegative_int, positive_int, window_size
+from ._types import add_layout_args, add_scheduler_arg, layout_kwargs, nonnegative_int, positive_int, window_size
 
 
 def register(sub: Any) -> None:
@@ -41,6 +41,7 @@ def register(sub: Any) -> None:
     p.add_argument("--data", metavar="DIR",
                    help="where label files find their recordings (default $DVSGRASP_REAL_DATA or ../shared/data/real)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_scheduler_arg(p)
     add_layout_args(p)
     p.set_defaults(func=cmd_evaluate)
 
@@ -58,6 +59,7 @@ def _table_ii(args: argparse.Namespace, report: Path) -> Any:
         noise_ablation=not args.no_noise_ablation,
         ablation=ABLATION if getattr(args, "ablation", False) else None,
         workers=args.workers,
+        scheduler=args.scheduler,
         max_windows=args.max_windows,
         progress=not args.no_progress,
     )

@@ -6,6 +6,8 @@ import argparse
 import os
 import sys
 
+from ._types import add_scheduler_arg
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
@@ -28,6 +30,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--workers", type=int, default=None, metavar="N", help="processes (default: all cores)")
     p.add_argument("--contact-sheet", metavar="PATH", help="also save a PNG with one event frame per class, instance and pose")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_scheduler_arg(p)
     p.set_defaults(func=_run)
 
 
@@ -56,6 +59,7 @@ def _run(args: argparse.Namespace) -> int:
         min_windows=args.min_windows,
         contact_sheet=args.contact_sheet,
         progress=not args.no_progress,
+        scheduler=args.scheduler,
     )
     n_events = sum(r["n_events"] for r in rows)
     print(f"wrote {len(rows)} recordings ({n_events} events) and {args.out_dir.rstrip('/')}/manifest.jsonl")

@@ -55,3 +55,17 @@ def layout_kwargs(args: argparse.Namespace) -> dict:
     given = {"columns": getattr(args, "columns", None), "y_down": getattr(args, "y_down", None),
              "sensor_size": getattr(args, "sensor", None)}
     return {k: v for k, v in given.items() if v is not None}
+
+
+def scheduler(text: str) -> str:
+    """``processes``, ``dask`` or ``tcp://HOST:PORT`` (:mod:`dvsgrasp.executor`)."""
+    if text in ("processes", "dask") or text.startswith("tcp://"):
+        return text
+    raise argparse.ArgumentTypeError(f"{text!r}: expected processes, dask or tcp://HOST:PORT")
+
+
+def add_scheduler_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--scheduler", type=scheduler, default="processes", metavar="WHERE",
+                   help="where the per-recording work runs: processes (a local pool of --workers, default), dask "
+                        "(a local Dask cluster of --workers) or tcp://HOST:PORT (a Dask scheduler; its workers must "
+                        "see the same data folder); the results are the same")

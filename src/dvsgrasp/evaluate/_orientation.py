@@ -147,6 +147,7 @@ def orientation_records(
     max_windows: int | None = None,
     classes: Sequence[str] | None = None,
     progress: bool = False,
+    scheduler: str = "processes",
     **params: Any,
 ) -> np.ndarray:
     """Run the estimators over every window of every benchmark recording.
@@ -161,6 +162,9 @@ def orientation_records(
         Estimators (names in :data:`dvsgrasp.orientation.METHODS`; default all of them).
     workers : int
         Processes (the machine is shared: 1 by default).
+    scheduler : str
+        Where the per-recording tasks run (:func:`dvsgrasp.executor.map_tasks`: ``"processes"``, ``"dask"`` or
+        ``"tcp://HOST:PORT"``); the records are the same, in the manifest's order.
     max_windows : int, optional
         At most this many windows per recording and configuration (the first ones).
     classes : sequence of str, optional
@@ -191,19 +195,12 @@ def orientation_records(
         from tqdm import tqdm
 
         bar = tqdm(total=len(tasks), desc="orientation", unit="rec")
-    if workers > 1 and len(tasks) > 1:
-        import multiprocessing as mp
+    from ..executor import map_tasks
 
-        with mp.get_context("fork").Pool(workers) as pool:
-            for part in pool.imap_unordered(_eval_file, tasks, chunksize=4):
-                results.extend(part)
-                if bar is not None:
-                    bar.update()
-    else:
-        for task in tasks:
-            results.extend(_eval_file(task))
-            if bar is not None:
-                bar.update()
+    for part in map_tasks(_eval_file, tasks, scheduler, workers):
+        results.extend(part)
+        if bar is not None:
+            bar.update()
     if bar is not None:
         bar.close()
     return np.array(results, dtype=RECORD_DTYPE) if results else np.zeros(0, dtype=RECORD_DTYPE)
@@ -339,6 +336,7 @@ def evaluate_orientation(
     workers: int = 1,
     max_windows: int | None = None,
     progress: bool = True,
+    scheduler: str = "processes",
     **params: Any,
 ) -> dict[str, Any]:
     """Table II, the tolerance and window-size curves and the noise ablation; written into ``report_dir``.
@@ -357,7 +355,7 @@ def evaluate_orientation(
     if noise_ablation:
         configs += [OrientationConfig(2000, int(v)) for v in noise_variants if int(v) != dt]
     records = orientation_records(dataset_dir, configs, workers=workers, max_windows=max_windows,
-                                  progress=progress, **params)
+                                  progress=progress, scheduler=scheduler, **params)
     if len(records) == 0:
         raise FileNotFoundError(f"{dataset_dir}: the manifest lists no recordings")
 
@@ -408,7 +406,7 @@ def evaluate_orientation(
     if ablation:
         for name, variant in ablation.items():
             r = orientation_records(dataset_dir, (main,), ("prst",), workers=workers, max_windows=max_windows,
-                                    progress=progress, **{**params, **variant})
+                                    progress=progress, scheduler=scheduler, **{**params, **variant})
             a = accuracy_by_class(r)
             abl[name] = {"params": variant, "overall": a["_overall"], "class_mean": a["_class_mean"],
                          "worst": sorted((v, k) for k, v in a.items() if not k.startswith("_"))[:3]}

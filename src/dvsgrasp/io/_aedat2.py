@@ -426,10 +426,11 @@ class Aedat2Writer:
     lie less than 2^31 µs apart for the reader to unwrap them, and the first must be < 2^32 µs.
     """
 
-    def __init__(self, path: "str | os.PathLike[str]", *, extra_header: list[str] | None = None):
+    def __init__(self, path: "str | os.PathLike[str]", *, extra_header: list[str] | None = None,
+                 created: _dt.datetime | None = None):
         self.path = os.fspath(path)
         self._f = open(self.path, "wb")
-        self._f.write(_header_bytes(extra=extra_header))
+        self._f.write(_header_bytes(created=created, extra=extra_header))
         self._last: int | None = None
         self.n_events = 0
 
@@ -488,6 +489,10 @@ def write(path: str, recording: Recording) -> None:
     extra = []
     if (recording.width, recording.height) != (128, 128):
         extra.append(f"dvsgrasp sensor size: {recording.width}x{recording.height}")
-    with Aedat2Writer(path, extra_header=extra) as w:
+    # the header's creation time: the recording's own when it carries one (the simulator's fixed one, so that the
+    # same seed gives the same bytes), else now
+    ms = recording.meta.get("creation_time_ms")
+    created = _dt.datetime.fromtimestamp(int(ms) / 1000, _dt.timezone.utc) if isinstance(ms, int) else None
+    with Aedat2Writer(path, extra_header=extra, created=created) as w:
         for s in range(0, len(recording.events), 1 << 20):
             w.write(recording.events[s : s + (1 << 20)])

@@ -20,14 +20,14 @@ import json
 import os
 import time
 import warnings
-from concurrent.futures import ProcessPoolExecutor
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
 import numpy as np
 
 from .._version import __version__
+from ..executor import map_tasks
 from ._objects import CLASSES, GRASPS_BY_CLASS, POSES, UNSEEN_CLASSES, render_object
 from ._scene import MotionConfig, simulate_recording, wrap_angle
 from ._sensor import SensorConfig
@@ -58,6 +58,10 @@ def _file_name(name: str, instance: int, pose: str, rot: float) -> str:
     return f"{name}/{name}_i{instance}_{pose}_r{r}.aedat"
 
 
+#: The creation time every simulated recording's AEDAT header states (2000-01-01T00:00:00Z, in ms).
+CREATION_TIME_MS = 946_684_800_000
+
+
 def _task(args: tuple) -> tuple[list[dict[str, Any]], np.ndarray | None]:
     """Simulate and write all rotations of one (class, instance, pose); return manifest rows + a preview."""
     from ..io import write_events  # imported here: the worker processes import the package lazily
@@ -74,7 +78,8 @@ def _task(args: tuple) -> tuple[list[dict[str, Any]], np.ndarray | None]:
         path = Path(out_dir) / rel
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(path.name + ".tmp")
-        write_events(tmp, rec, format="aedat2")
+        # a fixed creation time in the header: the same seed gives the same bytes, wherever and whenever built
+        write_events(tmp, replace(rec, meta={**rec.meta, "creation_time_ms": CREATION_TIME_MS}), format="aedat2")
         os.replace(tmp, path)
         if rot == preview_rot:
             w = rec.events[WINDOW_EVENTS : 2 * WINDOW_EVENTS]  # the second window: the pixels have settled
@@ -108,6 +113,7 @@ def build_benchmark(
     sensor: SensorConfig | None = None,
     motion: MotionConfig | None = None,
     progress: bool = True,
+    scheduler: str = "processes",
 ) -> list[dict[str, Any]]:
     """Simulate the benchmark into ``out_dir`` and write its manifest; return the manifest rows.
 
@@ -126,6 +132,9 @@ def build_benchmark(
         Wrist rotation step in degrees over −90…90.
     workers : int, optional
         Processes to use (default: the CPU count); 1 runs in this process.
+    scheduler : str
+        ``"processes"`` (a local pool), ``"dask"`` (a local Dask cluster) or ``"tcp://HOST:PORT"`` (a Dask
+        scheduler whose workers see ``out_dir``): :func:`dvsgrasp.executor.map_tasks`. The files are the same.
     min_windows : int
         Each recording holds at least this many full 2000-event windows.
     contact_sheet : path, optional
@@ -172,17 +181,10 @@ def build_benchmark(
 
         bar = tqdm(total=len(tasks) * len(rots), unit="rec", desc="synth", dynamic_ncols=True)
     try:
-        if workers == 1:
-            for task in tasks:
-                results.append(_task(task))
-                if bar is not None:
-                    bar.update(len(rots))
-        else:
-            with ProcessPoolExecutor(max_workers=workers) as pool:
-                for res in pool.map(_task, tasks, chunksize=1):
-                    results.append(res)
-                    if bar is not None:
-                        bar.update(len(rots))
+        for res in map_tasks(_task, tasks, scheduler, workers):  # one task per class × instance × pose
+            results.append(res)
+            if bar is not None:
+                bar.update(len(rots))
     finally:
         if bar is not None:
             bar.close()
