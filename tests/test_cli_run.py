@@ -145,3 +145,15 @@ def test_no_camera_is_one_clear_line(capsys):
     assert main(["run", "camera:nonexistent-camera"]) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("dvsgrasp: error:")
+
+
+def test_an_abstained_window_has_null_scores_in_json(tmp_path, capsys):
+    from dvsgrasp.events import Recording, make_events
+
+    # 2000 events in one pixel: no orientation, so no scores
+    ev = make_events(np.arange(2000), np.full(2000, 5), np.full(2000, 5), np.ones(2000))
+    path = tmp_path / "dot.aedat"
+    write_events(path, Recording(ev, 128, 128))
+    assert main(["run", str(path), "--json"]) == 0
+    window = json.loads(capsys.readouterr().out.splitlines()[0])
+    assert window["reliable"] is False and window["grasp"] is None and window["scores"] is None

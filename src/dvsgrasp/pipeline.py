@@ -135,7 +135,8 @@ class WindowDecision:
         # Rounded for reading only; the fuser works on the full values, in which two confident heads
         # (1 − 1e-9 and 1 − 1e-12) still differ.
         d = asdict(self)
-        d["scores"] = {g: round(v, 6) for g, v in self.scores.items()}
+        # a window without scores (no reliable orientation) says so as its grasp does: null, not {}
+        d["scores"] = {g: round(v, 6) for g, v in self.scores.items()} if self.scores else None
         d["confidence"] = round(self.confidence, 6)
         return d
 

@@ -21,7 +21,7 @@ def _config(args: argparse.Namespace) -> Any:
     from ..pipeline import PipelineConfig
 
     rearm = getattr(args, "rearm", None)
-    return PipelineConfig(n_events=args.window, orientation=args.orientation,
+    return PipelineConfig(n_events=args.window, orientation=args.orientation, grasp_rule=args.grasp_rule,
                           rearm_us=None if rearm is None else int(rearm * 1e6))
 
 
@@ -42,6 +42,11 @@ def _add_common(p: argparse.ArgumentParser) -> None:
 
     p.add_argument("--orientation", choices=tuple(METHODS), default=DEFAULT_METHOD,
                    help=f"orientation method (default {DEFAULT_METHOD})")
+    from ..grasp import DECISION_RULES, DEFAULT_RULE
+
+    p.add_argument("--grasp-rule", choices=DECISION_RULES, default=DEFAULT_RULE,
+                   help=f"how the grasp is decided from the heads (default {DEFAULT_RULE}: the grasp most likely "
+                        "applicable under Table I, tripod wherever power wins; argmax: the paper's)")
     _add_model_args(p)
 
 
