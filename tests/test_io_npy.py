@@ -96,3 +96,12 @@ def test_biolab_dvs128_recordings_decode_to_the_reference(real_dir, reference_de
         assert len(ev) == ref["n"] and int(ev["p"].sum()) == ref["n_on"], ref["file"]
         assert [int(ev["t"][0]), int(ev["t"][-1])] == [ref["t_first"], ref["t_last"]], ref["file"]
         assert [int(ev["x"].min()), int(ev["x"].max()), int(ev["y"].min()), int(ev["y"].max())] == ref["x"] + ref["y"]
+
+
+def test_a_float_array_with_nan_is_one_clear_error(tmp_path, capsys):
+    a = _rows().astype(np.float64)
+    a[0, 7] = np.nan
+    np.save(tmp_path / "nan.npy", a)
+    assert main(["info", str(tmp_path / "nan.npy"), "--columns", "xytp", "--y-up"]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("dvsgrasp: error:") and "not numbers" in err and err.count("\n") == 1

@@ -159,3 +159,21 @@ def test_the_committed_labels_still_match_their_proposals_and_corrections(real_d
         again = apply_corrections(labels, parse_corrections(text), "again", text)
         assert [(w.status, w.angle_deg, w.hand) for w in again.windows] == [
             (w.status, w.angle_deg, w.hand) for w in labels.windows], path.name
+
+
+def test_bad_label_and_correction_files_are_one_clear_error(rec_path, tmp_path, capsys):
+    not_labels = tmp_path / "list.json"
+    not_labels.write_text("[1, 2]")
+    assert main(["evaluate", "--real", str(not_labels), "--report", str(tmp_path / "r")]) == 1
+    assert "not a dvsgrasp label file" in capsys.readouterr().err
+    with pytest.raises(LabelError, match="not an angle"):
+        parse_corrections("set 3 nan\n")
+    out = tmp_path / "l.json"
+    assert main(["label", str(rec_path), "--class", "pen", "--out", str(out), "--sheet", str(tmp_path / "s")]) == 0
+    latin = tmp_path / "fix.txt"
+    latin.write_bytes("reject 1 caf\xe9\n".encode("latin-1"))
+    capsys.readouterr()
+    assert main(["label", str(rec_path), "--out", str(out), "--corrections", str(latin)]) == 1
+    assert "not a UTF-8 text file" in capsys.readouterr().err
+    assert main(["label", str(rec_path), "--out", str(out), "--window", "1000"]) == 1
+    assert "windows of 2000 events, not 1000" in capsys.readouterr().err

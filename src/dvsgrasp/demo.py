@@ -164,7 +164,7 @@ def _html(files: Sequence[DemoFile], out: Path) -> Path:
 <style>body{{font-family:sans-serif;max-width:1200px;margin:2em auto}}td,th{{padding:4px 10px;border-bottom:1px solid #ddd}}</style>
 </head><body><h1>dvsgrasp demo</h1>
 <p>Each file was cut into windows of 2000 events. For every window the pipeline estimated the grasp axis
-(PRST+NDIST, degrees from the sensor's +y axis, counter-clockwise positive) and the probability that each grasp
+(the pipeline's default method, degrees from the sensor's +y axis, counter-clockwise positive) and the probability that each grasp
 (power, pinch, tripod) applies; the windows of a file were then fused into one hand command, or the pipeline
 abstained and says why. Simulated objects come with their ground truth; the real DVS128 pen recordings have none.</p>
 <table><tr><th>file</th><th>truth (axis / assigned grasps)</th><th>command</th><th>windows</th></tr>

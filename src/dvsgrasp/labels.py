@@ -17,7 +17,7 @@ The proposal rule (``PROPOSAL_RULE``), per window after the streaming background
    joins an edge's broken pixels; the blob holding the most events is the object candidate;
 2. if the blob holds fewer than ``MIN_BLOB_SHARE`` of the window's events, or the window has fewer than
    ``MIN_EVENTS`` events after the filter, it is proposed *rejected* ("no single clean object");
-3. if the blob is clearly elongated (``sqrt(λ1/λ2) ≥ ELONGATED``), the proposal is the blob's long axis
+3. if the blob is clearly elongated (``sqrt(λ1/λ2) ≥ PROPOSAL_ELONGATED``), the proposal is the blob's long axis
    (rule ``blob``);
 4. otherwise PRST+NDIST on the window: if reliable and within 10° of the blob's axis, PRST's angle (rule
    ``prst+blob``); if it disagrees, PRST's angle flagged for review (``prst?``); if PRST abstains, the blob
@@ -30,7 +30,7 @@ and what is flagged; the person decides the label.
 Corrections (one per line, ``#`` starts a comment; ``RANGES`` is e.g. ``3-7,12``)::
 
     reject RANGES REASON...     the window has no defined grasp axis (still, out of view, edge-on)
-    set WINDOW ANGLE [NOTE...]  the axis is ANGLE degrees
+    set RANGES ANGLE [NOTE...]  the axis is ANGLE degrees
     use RANGES blob|line|prst|pca   take that estimate (stored with the proposal) as the label
     hand RANGES                 the holding hand is in view (nohand RANGES: it is not)
 """
@@ -48,7 +48,7 @@ from typing import Any, Iterable, Sequence
 
 import numpy as np
 
-from ._defaults import default_real_dir
+from ._defaults import default_real_dir, name_in_real_dir
 from .errors import DvsGraspError
 from .events import Recording
 
@@ -77,13 +77,13 @@ LABEL_FORMAT = "dvsgrasp-labels/1"
 #: The proposal rule's name and parameters, stored in each file.
 MIN_EVENTS = 200
 MIN_BLOB_SHARE = 0.5
-ELONGATED = 2.5
+PROPOSAL_ELONGATED = 2.5
 AGREE_DEG = 10.0
 PROPOSAL_RULE = {
     "name": "largest-blob long axis, else PRST+NDIST (see dvsgrasp.labels)",
     "min_events": MIN_EVENTS,
     "min_blob_share": MIN_BLOB_SHARE,
-    "elongated": ELONGATED,
+    "elongated": PROPOSAL_ELONGATED,
     "agree_deg": AGREE_DEG,
 }
 _ALTERNATIVES = ("blob", "line", "prst", "pca")
@@ -225,6 +225,8 @@ def read_labels(path: str | os.PathLike[str], recording_path: str | os.PathLike[
         d = json.loads(Path(path).read_text())
     except (OSError, ValueError) as exc:
         raise LabelError(f"{path}: cannot read the label file: {exc}") from None
+    if not isinstance(d, dict):
+        raise LabelError(f"{path}: not a dvsgrasp label file (a JSON {type(d).__name__}, expected an object)")
     labels = Labels.from_json(d, str(path))
     if recording_path is not None:
         check_recording(labels, recording_path, str(path))
@@ -332,7 +334,7 @@ def _propose_window(k: int, raw: np.ndarray, used: np.ndarray, sensor_size: tupl
         return WindowLabel(**base, status="rejected", angle_deg=None, rule="no-blob", review=True, reason=why,
                            proposed_reason=why)
     elong = math.sqrt(eig[0] / eig[1]) if eig[1] > 0 else math.inf
-    if elong >= ELONGATED:
+    if elong >= PROPOSAL_ELONGATED:
         rule, angle, review = "blob", blob_deg, False
     elif prst.reliable and angle_error(prst.angle_deg, blob_deg) <= AGREE_DEG:
         rule, angle, review = "prst+blob", prst.angle_deg, False
@@ -364,12 +366,8 @@ def new_labels(path: str | os.PathLike[str], recording: Recording, class_name: s
 
     if class_name not in TABLE_I:
         raise LabelError(f"unknown class {class_name!r}; Table I has {', '.join(sorted(TABLE_I))}")
-    root = Path(data_dir) if data_dir is not None else default_real_dir()
     p = Path(path)
-    try:
-        rel = p.resolve().relative_to(root.resolve()).as_posix()
-    except ValueError:
-        rel = p.name
+    rel = name_in_real_dir(p, data_dir)
     rec_info = {"file": p.name, "path": rel, "sha256": sha256_file(p), "format": recording.format,
                 "sensor_size": list(recording.sensor_size), "n_events": int(len(recording.events))}
     if layout:
@@ -428,13 +426,16 @@ def parse_corrections(text: str, source: str = "corrections") -> list[tuple[str,
             if cmd == "reject" and len(rest) >= 2:
                 ops.append(("reject", parse_ranges(rest[0]), " ".join(rest[1:])))
             elif cmd == "set" and len(rest) >= 2:
-                ops.append(("set", parse_ranges(rest[0]), (float(rest[1]), " ".join(rest[2:]))))
+                angle = float(rest[1])
+                if not math.isfinite(angle):
+                    raise LabelError(f"{rest[1]!r} is not an angle in degrees")
+                ops.append(("set", parse_ranges(rest[0]), (angle, " ".join(rest[2:]))))
             elif cmd == "use" and len(rest) == 2 and rest[1] in _ALTERNATIVES:
                 ops.append(("use", parse_ranges(rest[0]), rest[1]))
             elif cmd in ("hand", "nohand") and len(rest) == 1:
                 ops.append((cmd, parse_ranges(rest[0]), None))
             else:
-                raise LabelError("expected 'reject RANGES REASON', 'set WINDOW ANGLE', 'use RANGES blob|line|prst|pca', "
+                raise LabelError("expected 'reject RANGES REASON', 'set RANGES ANGLE', 'use RANGES blob|line|prst|pca', "
                                  "'hand RANGES' or 'nohand RANGES'")
         except (LabelError, ValueError) as exc:
             raise LabelError(f"{source}, line {n}: {line!r}: {exc}") from None
@@ -578,7 +579,7 @@ def write_sheets(recording: Recording, labels: Labels, out_dir: str | os.PathLik
             f"<h1>{_html(labels.recording['file'])}: {_html(labels.object)} (Table I class {labels.class_name}, "
             f"grasps {', '.join(labels.grasps)})</h1><p>SHA-256 {labels.recording['sha256']}; windows of {n} events; "
             f"{len(labels.labelled)} of {len(wins)} labelled. Check every tile; write corrections as "
-            "<code>reject RANGES REASON</code>, <code>set WINDOW ANGLE</code>, <code>use RANGES blob|line|prst|pca</code>, "
+            "<code>reject RANGES REASON</code>, <code>set RANGES ANGLE</code>, <code>use RANGES blob|line|prst|pca</code>, "
             "<code>hand RANGES</code>, then run <code>dvsgrasp label FILE --out LABELS.json --corrections FILE</code>."
             "</p>" + "".join(f"<p><img src='{p}' style='max-width:100%'></p>" for p in pages)
             + "<table border=1 cellpadding=3><tr><th>window</th><th>t_start_us</th><th>status</th><th>angle_deg</th>"

@@ -168,8 +168,8 @@ class Fuser:
 
     A window is usable when its orientation is reliable and its scores exist. The fuser keeps the
     most recent ``fuse_windows`` usable windows and issues once all of: at least ``min_windows`` of them,
-    their angles' circular spread ≤ ``max_spread_deg``, the vote for the fused grasp (argmax of the mean
-    scores) ≥ ``min_agreement`` and its mean probability ≥ ``min_confidence``. After issuing it stays
+    their angles' circular spread ≤ ``max_spread_deg``, the vote for the fused grasp (the mean scores decided by
+    ``grasp_rule``: :func:`dvsgrasp.grasp.decide`) ≥ ``min_agreement`` and its probability ≥ ``min_confidence``. After issuing it stays
     silent until :meth:`reset` (one command per approach).
     """
 

@@ -16,7 +16,7 @@ def register(sub: Any) -> None:
         help="reproduce the paper's tables on the simulated benchmark (and the real-data figures)",
         description=(
             "Evaluate on a benchmark folder (manifest.jsonl) and write tables (Markdown + CSV), figures (PNG) "
-            "and index.html into --report. Table II: orientation within ±10°, PRST+NDIST and PCA. With --real, "
+            "and index.html into --report. Table II: orientation within ±10°, every orientation method. With --real, "
             "judge on real recordings: label files (dvsgrasp label) give every orientation method's accuracy, "
             "the grasp heads' applicable and exact-set shares and the pipeline's command per file; every recording "
             "(labelled or not) gets the label-free checks (rotation equivariance, jumps between windows)."

@@ -29,7 +29,8 @@ def register(sub: Any) -> None:
     p.add_argument("--class", dest="class_name", metavar="NAME",
                    help="Table I class the object stands for (needed for new labels), e.g. pen")
     p.add_argument("--object", metavar="TEXT", help="what the object really is, e.g. 'mechanical pencil'")
-    p.add_argument("--window", type=window_size, default=2000, metavar="N", help="events per window (default 2000)")
+    p.add_argument("--window", type=window_size, default=None, metavar="N",
+                   help="events per window of new labels (default 2000; existing labels keep theirs)")
     p.add_argument("--corrections", metavar="FILE", help="a person's corrections to apply")
     p.add_argument("--sheet", metavar="DIR", help="contact sheet folder (default dvsgrasp-label/<file stem>)")
     p.add_argument("--data", metavar="DIR",
@@ -50,7 +51,7 @@ def cmd_label(args: argparse.Namespace) -> int:
     if existing:
         labels = L.read_labels(out, args.file)  # refuses another recording
         layout = layout or dict(labels.recording.get("layout", {}))
-        if labels.window_size != args.window and args.window != 2000:
+        if args.window is not None and labels.window_size != args.window:
             raise DvsGraspError(f"{out}: labels are for windows of {labels.window_size} events, not {args.window}")
         if args.corrections is None and args.class_name is not None:
             raise DvsGraspError(f"{out} exists: give --corrections to apply, or --force to propose anew")
@@ -60,12 +61,15 @@ def cmd_label(args: argparse.Namespace) -> int:
     if not existing:
         if args.class_name is None:
             raise DvsGraspError("new labels need --class NAME (the Table I class the object stands for)")
-        labels = L.new_labels(args.file, rec, args.class_name, args.object, args.window, args.data, layout)
+        labels = L.new_labels(args.file, rec, args.class_name, args.object, args.window or 2000, args.data, layout)
         kinds = Counter(w.rule for w in labels.windows)
         print(f"{args.file}: proposed {len(labels.windows)} windows ({', '.join(f'{k} {v}' for k, v in sorted(kinds.items()))}); "
               f"{sum(w.review for w in labels.windows)} flagged for review")
     if args.corrections is not None:
-        text = Path(args.corrections).read_text()
+        try:
+            text = Path(args.corrections).read_text(encoding="utf-8")
+        except UnicodeDecodeError:
+            raise DvsGraspError(f"{args.corrections}: not a UTF-8 text file of corrections") from None
         labels = L.apply_corrections(labels, L.parse_corrections(text, args.corrections), Path(args.corrections).name,
                                      text)
         h = labels.history[-1]

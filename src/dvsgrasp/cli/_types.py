@@ -58,10 +58,14 @@ def layout_kwargs(args: argparse.Namespace) -> dict:
 
 
 def scheduler(text: str) -> str:
-    """``processes``, ``dask`` or ``tcp://HOST:PORT`` (:mod:`dvsgrasp.executor`)."""
-    if text in ("processes", "dask") or text.startswith("tcp://"):
-        return text
-    raise argparse.ArgumentTypeError(f"{text!r}: expected processes, dask or tcp://HOST:PORT")
+    """``processes``, ``dask`` or ``tcp://HOST:PORT`` (:func:`dvsgrasp.executor.check_scheduler`)."""
+    from ..errors import DvsGraspError
+    from ..executor import check_scheduler
+
+    try:
+        return check_scheduler(text)
+    except DvsGraspError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def add_scheduler_arg(p: argparse.ArgumentParser) -> None:

@@ -1,4 +1,4 @@
-"""Table II: orientation accuracy of PRST+NDIST and PCA on the benchmark (real recordings: :mod:`._real`).
+"""Table II: orientation accuracy of every registered method on the benchmark (real recordings: :mod:`._real`).
 
 For every recording of the benchmark (``manifest.jsonl``: ``file``, ``class``, ``axis_deg``...), the events are
 cut into windows of N events (window k = events [kN, (k+1)N)), the background-activity filter runs over the
@@ -8,8 +8,8 @@ tolerance (the paper: ±10°). A window without an angle (NaN: empty after the f
 
 Written into the report folder by :func:`evaluate_orientation`:
 
-- ``table_ii.md`` / ``table_ii.csv``: per class and overall, PRST+NDIST and PCA side by side, with the paper's
-  numbers; ``table_ii.png``: the bar chart;
+- ``table_ii.md`` / ``table_ii.csv``: per class and overall, every method of
+  :data:`dvsgrasp.orientation.METHODS` side by side, with the paper's numbers; ``table_ii.png``: the bar chart;
 - ``orientation_tolerance.csv`` / ``.png``: accuracy versus tolerance, 1°..20°;
 - ``orientation_window_size.csv`` / ``.png``: accuracy versus events per window (500, 1000, 2000, 4000);
 - ``orientation_noise.md`` / ``.csv``: with and without the background-activity filter;

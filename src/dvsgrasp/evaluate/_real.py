@@ -8,9 +8,9 @@ background-activity filter once, then through every orientation method of
 - **against the labels** (labelled windows only; a rejected window is not scored): accuracy within ±10° over
   all labelled windows (an abstained window counts as a miss), accuracy over the windows the method commits
   to (``reliable``), coverage (the share it commits to), the median error of the committed windows;
-- **the grasp heads**, as the pipeline runs them (the shipped model's orientation method, back-rotated
-  input): of the labelled windows with scores, the share whose arg-max grasp is in the file's Table I set
-  (*applicable*) and whose thresholded set equals it (*exact set*);
+- **the grasp heads**, as the pipeline runs them (its default orientation method and decision rule, the
+  back-rotated input): of the labelled windows with scores, the share whose decided grasp is in the file's Table I
+  set (*applicable*; also per decision rule) and whose thresholded set equals it (*exact set*);
 - **the pipeline's command** for the whole file (``Pipeline`` with its defaults): right (grasp applicable and
   angle within ±10° of the labels of the windows it fused), wrong, or none with the fuser's reason;
 - **label-free** (every recording, labelled or not): *rotation equivariance* — each window's filtered events
@@ -70,9 +70,9 @@ def real_inputs(paths: Sequence[str | os.PathLike[str]], data_dir: str | os.Path
     checked by SHA-256. ``name`` is the recording's path inside the real-data folder where it lies there (two
     files may share a base name), else its file name.
     """
-    from ..labels import default_real_dir, find_recording, iter_label_files, read_labels
+    from .._defaults import name_in_real_dir
+    from ..labels import find_recording, iter_label_files, read_labels
 
-    root = Path(data_dir) if data_dir is not None else default_real_dir()
     out = []
     for p in iter_label_files(paths):
         if p.suffix.lower() == ".json":
@@ -81,17 +81,8 @@ def real_inputs(paths: Sequence[str | os.PathLike[str]], data_dir: str | os.Path
             out.append({"labels": labels, "label_file": str(p), "path": path,
                         "name": labels.recording.get("path") or path.name})
         else:
-            try:
-                name = p.resolve().relative_to(root.resolve()).as_posix()
-            except (ValueError, OSError):
-                name = p.name
-            out.append({"labels": None, "label_file": None, "path": p, "name": name})
+            out.append({"labels": None, "label_file": None, "path": p, "name": name_in_real_dir(p, data_dir)})
     return out
-
-
-def _circ_mean(angles: Sequence[float]) -> float:
-    z = np.mean(np.exp(2j * np.radians(np.asarray(angles, dtype=float))))
-    return float((np.degrees(np.angle(z) / 2) + 90.0) % 180.0 - 90.0)
 
 
 def _file_results(item: dict[str, Any], model: Any, methods: Sequence[str], n_events: int,
@@ -100,7 +91,7 @@ def _file_results(item: dict[str, Any], model: Any, methods: Sequence[str], n_ev
     from ..io import read_events
     from ..labels import labelled_angles
     from ..orientation import angle_error, estimate_orientation
-    from ..pipeline import Pipeline
+    from ..pipeline import Pipeline, axis_mean
     from ..windows import BackgroundActivityFilter, count_windows
 
     labels = item["labels"]
@@ -189,7 +180,7 @@ def _file_results(item: dict[str, Any], model: Any, methods: Sequence[str], n_ev
                            "windows": list(decision.windows), "t_us": decision.t_us, "reason": decision.reason}
     if decision.issued:
         judged = [truth[k] for k in decision.windows if k in truth]
-        cmd["label_deg"] = round(_circ_mean(judged), 2) if judged else None
+        cmd["label_deg"] = round(axis_mean(judged)[0], 2) if judged else None
         if labels is None:
             cmd["verdict"] = "no labels"
         else:
@@ -315,8 +306,11 @@ def write_real_report(results: dict[str, Any], out_dir: str | os.PathLike[str]) 
     md.append(_md_table(head, rows))
     (out / "real.md").write_text("\n".join(md) + "\n")
     figures = []
-    for f in lab:
-        name = f"real_{Path(f['file']).stem}.png"
+    stems = [Path(f["file"]).stem for f in lab]
+    for f, stem in zip(lab, stems):
+        if stems.count(stem) > 1:  # two folders hold a file of this name: say which
+            stem = f["file"].rsplit(".", 1)[0].replace("/", "_")
+        name = f"real_{stem}.png"
         _angles_figure(out / name, f, methods)
         figures.append(name)
     return figures

@@ -22,10 +22,7 @@ from ..events import EVENT_DTYPE, Recording, events_from_columns
 from ._common import check_bounds, check_order, one_line
 from ._npz import _find
 
-__all__ = ["read", "iter_chunks", "LAYOUT_OPTIONS"]
-
-#: The keyword options of :func:`dvsgrasp.read_events` that describe a bare array's layout.
-LAYOUT_OPTIONS = ("columns", "y_down", "sensor_size")
+__all__ = ["read", "iter_chunks"]
 
 
 def _load(path: str) -> np.ndarray:
@@ -71,7 +68,7 @@ def _plan(arr: np.ndarray, path: str, columns: str | None, y_down: bool | None):
     return arr.shape[0], (lambda lo, hi: {k: arr[lo:hi, i] for k, i in index.items()}), y_down
 
 
-def _size(n: int, get: Any, sensor_size: Any, chunk: int) -> tuple[tuple[int, int], dict[str, Any]]:
+def _size(n: int, get: Any, sensor_size: Any, chunk: int, path: str) -> tuple[tuple[int, int], dict[str, Any]]:
     if sensor_size is not None:
         w, h = (int(v) for v in sensor_size)
         if w <= 0 or h <= 0:
@@ -80,7 +77,10 @@ def _size(n: int, get: Any, sensor_size: Any, chunk: int) -> tuple[tuple[int, in
     mx = my = -1
     for lo in range(0, n, chunk):
         c = get(lo, min(lo + chunk, n))
-        mx, my = max(mx, int(np.max(c["x"]))), max(my, int(np.max(c["y"])))
+        hi_x, hi_y = np.max(c["x"]), np.max(c["y"])
+        if not (np.isfinite(hi_x) and np.isfinite(hi_y)):
+            raise CorruptDataError(f"{path}: coordinates that are not numbers (NaN or infinite) near event {lo}")
+        mx, my = max(mx, int(hi_x)), max(my, int(hi_y))
     return (mx + 1, my + 1) if n else (0, 0), {"sensor_size_from": "max + 1 of the coordinates"}
 
 
@@ -88,13 +88,15 @@ def iter_chunks(path: str, chunk_events: int, *, columns: str | None = None, y_d
                 sensor_size: Any = None) -> Iterator[Recording]:
     arr = _load(path)
     n, get, flip = _plan(arr, path, columns, y_down)
-    (w, h), meta = _size(n, get, sensor_size, chunk_events)
+    (w, h), meta = _size(n, get, sensor_size, chunk_events, path)
     meta = {**meta, "y_down_on_disk": bool(flip)}
     if columns is not None:
         meta["columns"] = columns
     last: int | None = None
     for lo in range(0, n, chunk_events):
         c = get(lo, min(lo + chunk_events, n))
+        if any(c[k].dtype.kind == "f" and not np.isfinite(c[k]).all() for k in "xyt"):
+            raise CorruptDataError(f"{path}: values that are not numbers (NaN or infinite) near event {lo}")
         ev = events_from_columns(c["t"], c["x"], c["y"], c["p"], source=f"{path}: near event {lo}")
         if flip:
             ev["y"] = h - 1 - ev["y"]

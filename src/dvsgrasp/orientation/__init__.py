@@ -75,13 +75,12 @@ __all__ = [
 class OrientationMethod:
     """One entry of :data:`METHODS`: ``estimate(events, sensor_size, n_events, **options)`` takes the window's
     events after the noise filter (``n_events`` counts them before it) and returns an :class:`OrientationResult`
-    whose ``method`` is ``name``. ``label`` names it in tables; ``ours`` is False for the paper's methods."""
+    whose ``method`` is ``name``. ``label`` names it in tables (it says whose it is: "(ours)", "(paper)")."""
 
     name: str
     estimate: Callable[..., OrientationResult]
     label: str
     description: str = ""
-    ours: bool = True
 
 
 #: The estimators :func:`estimate_orientation` knows, by name (in the order tables list them).
@@ -96,7 +95,7 @@ ELONGATED = 2.5
 
 
 def register_method(name: str, estimate: Callable[..., OrientationResult], label: str | None = None,
-                    description: str = "", ours: bool = True) -> OrientationMethod:
+                    description: str = "") -> OrientationMethod:
     """Add an orientation method (or replace one of that name); returns its entry.
 
     Examples
@@ -108,7 +107,7 @@ def register_method(name: str, estimate: Callable[..., OrientationResult], label
     0.0
     >>> del METHODS["vertical"]
     """
-    entry = OrientationMethod(name, estimate, label or name, description, ours)
+    entry = OrientationMethod(name, estimate, label or name, description)
     METHODS[name] = entry
     return entry
 
@@ -426,9 +425,12 @@ def _combined(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **opt
     the strong candidates (S at least ``COMBINED_MIN_SYMMETRY`` of the way up) the one along which the object
     is longest compared with its width wins. For a clearly elongated object (√(λ1/λ2) ≥ ``ELONGATED``) the long
     axis is the grasp axis too, so a symmetry axis more than 10° from it is a conflict: ``reliable=False``.
+    Otherwise the window is as reliable as PRST's own answer (its W_D choice's S against ``min_peak_symmetry``),
+    also where the extents chose another strong candidate (those rise at least halfway up S).
     """
     sel = select_object(ev, sensor_size)
     kept = int(sel.mask.sum())
+    share = sel.share if kept >= 20 else 1.0  # too little left: the selection is not used
     used = ev if kept == len(ev) or kept < 20 else ev[sel.mask]
     r = _prst(used, sensor_size, n_events, **options)
     if r.reliable and len(r.candidates_deg) > 1:
@@ -452,12 +454,11 @@ def _combined(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **opt
     if not reason and r.elongation >= ELONGATED and angle_error(r.angle_deg, r.pca_deg) > 10.0:
         reason = (f"the symmetry axis ({r.angle_deg:+.1f}°) and the long axis ({r.pca_deg:+.1f}°) of an elongated "
                   "object disagree")
-    return replace(r, method="combined", reliable=not reason, reason=reason, selected_share=sel.share)
+    return replace(r, method="combined", reliable=not reason, reason=reason, selected_share=share)
 
 
 register_method("combined", _combined, "combined (ours)",
                 "object selection, then PRST+NDIST with our additions, checked against the long axis")
 register_method("prst", _prst, "PRST+NDIST (ours)", "PRST+NDIST with our additions (docs/orientation.md)")
-register_method("paper", _paper, "PRST+NDIST (paper)", "PRST+NDIST as the paper writes it", ours=False)
-register_method("pca", _pca, "PCA", "the first principal axis of the ROI's events (the paper's baseline)",
-                ours=False)
+register_method("paper", _paper, "PRST+NDIST (paper)", "PRST+NDIST as the paper writes it")
+register_method("pca", _pca, "PCA", "the first principal axis of the ROI's events (the paper's baseline)")
