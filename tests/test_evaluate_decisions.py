@@ -32,6 +32,8 @@ def test_sweep_counts_wrong_grasp_and_wrong_angle_and_the_choice_is_cautious():
     assert loose["issued"] == 2 and loose["wrong_grasp"] == 1  # the can got "pinch" from its first window
     strict = by[(0.7, 3, "seen")]
     assert strict["issued"] == 2 and strict["wrong"] == 0
+    # time to command: from the approach's first event (window 0 starts at 0 µs) to the window that completed it
+    assert loose["time_to_command_ms"] == 0.001 < strict["time_to_command_ms"]  # 3 windows take longer than 1
     assert by[(0.7, 3, "unseen")]["wrong_angle"] == 1
     assert by[(0.95, 3, "seen")]["issued"] == 1  # the can's mean power score stays below 0.95
     chosen = choose_default(res, "seen", max_wrong=0.0)

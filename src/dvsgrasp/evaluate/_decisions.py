@@ -19,6 +19,8 @@ from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any, Sequence
 
+import numpy as np
+
 
 __all__ = ["held_out_rows", "approach_windows", "sweep_fusion", "evaluate_decisions", "decisions_report_section"]
 
@@ -80,6 +82,7 @@ def sweep_fusion(windows: Sequence[Sequence[Any]], rows: Sequence[dict[str, Any]
         cfg = replace(base, **setting, fuse_windows=max(base.fuse_windows, setting["min_windows"]))
         fuser = Fuser(cfg)
         counts = {s: {"approaches": 0, "issued": 0, "wrong": 0, "wrong_grasp": 0, "wrong_angle": 0} for s in splits}
+        ttc: dict[str, list[int]] = {s: [] for s in splits}  # event time from the approach's first event to its command
         for ws, row in zip(windows, rows):
             fuser.reset()
             for w in ws:
@@ -89,6 +92,7 @@ def sweep_fusion(windows: Sequence[Sequence[Any]], rows: Sequence[dict[str, Any]
             c["approaches"] += 1
             if d.issued:
                 c["issued"] += 1
+                ttc[row["split"]].append(int(d.t_us) - int(ws[0].t_start_us))
                 g, a = _wrong(d, row)
                 c["wrong"] += g or a
                 c["wrong_grasp"] += g
@@ -96,7 +100,8 @@ def sweep_fusion(windows: Sequence[Sequence[Any]], rows: Sequence[dict[str, Any]
         for s, c in counts.items():
             n, k = max(c["approaches"], 1), max(c["issued"], 1)
             results.append({**setting, "split": s, **c, "issued_rate": c["issued"] / n,
-                            "wrong_rate": c["wrong"] / k if c["issued"] else 0.0})
+                            "wrong_rate": c["wrong"] / k if c["issued"] else 0.0,
+                            "time_to_command_ms": float(np.median(ttc[s])) / 1e3 if ttc[s] else float("nan")})
     return results
 
 
@@ -152,15 +157,17 @@ def evaluate_decisions(dataset_dir: str | Path, report_dir: str | Path, model_di
     lines = ["# The abstention trade-off (held-out recordings, one approach each)", "",
              f"A command is wrong when its grasp is not assigned to the object or its angle is off by more than "
              f"{TOLERANCE_DEG:g}°. Chosen on the seen split: the most commands with at most {100 * max_wrong:g} % wrong.",
-             "", "| setting | split | approaches | commands issued | wrong commands | wrong grasp | wrong angle |",
-             "|---|---|---:|---:|---:|---:|---:|"]
+             "Time to command: the median event time from an approach's first event to its command.",
+             "", "| setting | split | approaches | commands issued | wrong commands | wrong grasp | wrong angle | "
+                 "time to command (ms) |",
+             "|---|---|---:|---:|---:|---:|---:|---:|"]
     tables = [(f"defaults (PipelineConfig, grasp_rule={base.grasp_rule})", at), ("chosen on seen", chosen_all)]
     tables += [(f"defaults with grasp_rule={rule}", t) for rule, t in other.items()]
     for label, table in tables:
         for s, r in table.items():
             lines.append(f"| {label}: " + ", ".join(f"{k}={r[k]:g}" for k in GRID) + f" | {s} | {r['approaches']} | "
                          f"{100 * r['issued_rate']:.1f} % | {100 * r['wrong_rate']:.2f} % | {r['wrong_grasp']} | "
-                         f"{r['wrong_angle']} |")
+                         f"{r['wrong_angle']} | {r['time_to_command_ms']:.1f} |")
     (report / "decisions.md").write_text("\n".join(lines) + "\n")
     out = {"defaults": {k: v for k, v in asdict(base).items()}, "at_defaults": at, "chosen": setting,
            "at_chosen": chosen_all, "at_defaults_other_rules": other, "max_wrong": max_wrong, "n_recordings": len(rows)}

@@ -177,7 +177,9 @@ def _file_results(item: dict[str, Any], model: Any, methods: Sequence[str], n_ev
             g["exact_set"] = float(np.mean(((s >= model.thresholds) == target).all(axis=1)))
     res["grasp"] = g
     cmd: dict[str, Any] = {"issued": decision.issued, "grasp": decision.grasp, "angle_deg": decision.angle_deg,
-                           "windows": list(decision.windows), "t_us": decision.t_us, "reason": decision.reason}
+                           "windows": list(decision.windows), "t_us": decision.t_us, "reason": decision.reason,
+                           "time_to_command_ms": (decision.t_us - int(rec.events["t"][0])) / 1e3
+                           if decision.issued and len(rec.events) else None}
     if decision.issued:
         judged = [truth[k] for k in decision.windows if k in truth]
         cmd["label_deg"] = round(axis_mean(judged)[0], 2) if judged else None
