@@ -157,3 +157,13 @@ def test_an_abstained_window_has_null_scores_in_json(tmp_path, capsys):
     assert main(["run", str(path), "--json"]) == 0
     window = json.loads(capsys.readouterr().out.splitlines()[0])
     assert window["reliable"] is False and window["grasp"] is None and window["scores"] is None
+
+
+def test_a_file_whose_name_starts_with_camera_is_read_as_a_file(tmp_path, capsys, monkeypatch):
+    from dvsgrasp.events import Recording, make_events
+
+    ev = make_events(np.arange(100), np.arange(100) % 128, np.arange(100) % 128, np.ones(100))
+    write_events(tmp_path / "camera_bar.aedat", Recording(ev, 128, 128))
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", "camera_bar.aedat", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out.splitlines()[-1])["stats"]["received"] == 100
