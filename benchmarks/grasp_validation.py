@@ -26,7 +26,7 @@ import time
 
 import numpy as np
 
-from dvsgrasp.grasp import SEEN_CLASSES, exact_set_ceiling, grasp_metrics, load_grasp_data, paper_rule_accuracy
+from dvsgrasp.grasp import exact_set_ceiling, grasp_metrics, load_grasp_data, paper_rule_accuracy
 from dvsgrasp.grasp._model import DEFAULT_ARCH
 from dvsgrasp.grasp._train import DEFAULT_TRAINING, class_folds, split_windows, torch_probabilities, train_network
 
