@@ -19,3 +19,16 @@ def test_reference_loop_filter_agrees_with_the_vectorised_one_across_batches():
     last = np.full((130, 130), np.iinfo(np.int64).min // 2, dtype=np.int64)
     for lo, hi in ((0, 1000), (1000, 1001), (1001, 3000)):
         np.testing.assert_array_equal(fast.mask(ev[lo:hi]), ba_filter_loop(ev[lo:hi], last, 2000))
+
+
+def test_bench_reports_startup_and_keeps_a_history_line_per_run(tmp_path):
+    import json
+
+    from dvsgrasp.bench import run_bench
+
+    for _ in range(2):
+        res = run_bench(tmp_path, repeat=1, reference=False, echo=lambda s: None)
+    assert 0 < res["startup_s"] < 30
+    lines = [json.loads(x) for x in (tmp_path / "bench_history.jsonl").read_text().splitlines()]
+    assert len(lines) == 2 and all(set(x["total_median_ms"]) == set(res["sets"]) for x in lines)
+    assert "Start-up" in (tmp_path / "bench.md").read_text()

@@ -12,7 +12,8 @@ Each 2000-event window goes through the pipeline's stages, timed one by one on o
 ``total``       :meth:`dvsgrasp.Pipeline.feed` of the window: all of the above plus fusion
 ============== ============================================================================================
 
-and, in the same run, the straightforward reference: a per-event loop for the filter (as jAER's Java
+the start-up time (a new process's ``import dvsgrasp`` and loading the shipped model), and, in the same run, the
+straightforward reference: a per-event loop for the filter (as jAER's Java
 does, here in Python) and the orientation written the plain way (scipy reflecting the image once per axis,
 :func:`dvsgrasp.orientation._reference.straightforward_prst`), followed by the same grasp stages.
 
@@ -34,7 +35,7 @@ import numpy as np
 
 from .events import Recording
 
-__all__ = ["bench_windows", "run_bench", "ba_filter_loop", "time_per_item", "STAGES"]
+__all__ = ["bench_windows", "run_bench", "ba_filter_loop", "time_per_item", "startup_seconds", "STAGES"]
 
 STAGES = ("ba_filter", "orientation", "grasp_input", "grasp_model", "total")
 REFERENCE_STAGES = ("ba_filter_loop", "orientation_straightforward", "total_reference")
@@ -153,22 +154,33 @@ def run_bench(
     reference: bool = True,
     echo: Callable[[str], None] = print,
 ) -> dict[str, Any]:
-    """Time every stage on one core; write ``bench.md``, ``bench.json`` and ``bench.png`` into ``out_dir``."""
-    from threadpoolctl import threadpool_limits
-
+    """Time every stage on one core; write ``bench.md``, ``bench.json`` and ``bench.png`` into ``out_dir`` and append
+    a line to ``bench_history.jsonl``. The process's CPU affinity is restored afterwards."""
     from .grasp import load_model
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    if hasattr(os, "sched_setaffinity"):
-        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[-1]})  # one core
-    model = model or load_model()
+    cores = os.sched_getaffinity(0) if hasattr(os, "sched_setaffinity") else None
+    if cores is not None:
+        os.sched_setaffinity(0, {sorted(cores)[-1]})  # one core, for the timing; given back at the end
+    try:
+        return _run_bench(out, real, model or load_model(), repeat, reference, echo)
+    finally:
+        if cores is not None:
+            os.sched_setaffinity(0, cores)
+
+
+def _run_bench(out: Path, real: Sequence[Path], model: Any, repeat: int, reference: bool,
+               echo: Callable[[str], None]) -> dict[str, Any]:
+    from threadpoolctl import threadpool_limits
+
     result: dict[str, Any] = {
         "machine": f"{platform.machine()} {platform.processor() or ''} ({os.cpu_count()} cores), "
                    f"{platform.python_implementation()} {platform.python_version()}, one core used".replace("  ", " "),
         "load_average_1min": os.getloadavg()[0] if hasattr(os, "getloadavg") else None,
         "sets": {},
     }
+    result["startup_s"] = startup_seconds()
     with threadpool_limits(1):
         for ws in bench_windows(real):
             echo(f"timing {len(ws.raw)} windows: {ws.label} ...")
@@ -193,13 +205,40 @@ def run_bench(
             ratio = r["stages"]["total_reference"]["median_ms"] / r["stages"]["total"]["median_ms"]
             r["speedup_vs_reference"] = ratio
             lines.append(f"| {label} | **speed-up over the reference** | {ratio:.1f}x | |")
+    lines.append(f"\nStart-up (a new process: `import dvsgrasp` and loading the shipped model), median of 3: "
+                 f"{result['startup_s']:.3f} s")
     table = "\n".join(lines) + "\n"
     (out / "bench.md").write_text(table)
     (out / "bench.json").write_text(json.dumps(result, indent=1))
+    # one line per run, kept across runs, so that a regression shows
+    history = {"time": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "version": _version(), "machine": result["machine"],
+               "load_average_1min": result["load_average_1min"], "startup_s": result["startup_s"],
+               "total_median_ms": {k: v["stages"]["total"]["median_ms"] for k, v in result["sets"].items()}}
+    with open(out / "bench_history.jsonl", "a") as f:
+        f.write(json.dumps(history) + "\n")
     _plot(result, out / "bench.png")
     echo(table)
-    echo(f"wrote {out / 'bench.md'}, {out / 'bench.json'}, {out / 'bench.png'}")
+    echo(f"wrote {out / 'bench.md'}, {out / 'bench.json'}, {out / 'bench.png'}; appended {out / 'bench_history.jsonl'}")
     return result
+
+
+def _version() -> str:
+    from ._version import __version__
+
+    return __version__
+
+
+def startup_seconds(runs: int = 3) -> float:
+    """Median wall time of a new Python process's ``import dvsgrasp`` plus loading the shipped model (the
+    interpreter's own start not counted)."""
+    import subprocess
+    import sys
+
+    code = ("import time; t = time.perf_counter(); import dvsgrasp; dvsgrasp.load_model(); "
+            "print(time.perf_counter() - t)")
+    times = [float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                                  timeout=120).stdout) for _ in range(runs)]
+    return float(np.median(times))
 
 
 def _plot(result: dict[str, Any], path: Path) -> None:
