@@ -98,6 +98,7 @@ def test_a_file_going_back_in_time_is_refused_with_the_event_named(pen_file, tmp
     assert err.startswith("dvsgrasp: error:") and "backwards at event 3000" in err and err.count("\n") == 1
 
 
+@pytest.mark.slow
 def test_demo_runs_and_writes_its_report(tmp_path, capsys):
     out = tmp_path / "demo"
     assert main(["demo", "--out", str(out), "--real", str(tmp_path / "none")]) == 0

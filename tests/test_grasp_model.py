@@ -31,6 +31,7 @@ def tiny(tmp_path_factory):
     return root, out, meta
 
 
+@pytest.mark.slow
 def test_training_writes_a_complete_model_dir(tiny):
     root, out, meta = tiny
     assert {p.name for p in out.iterdir()} >= {"weights.pt", "model.onnx", "knn.npz", "metadata.json"}
@@ -54,6 +55,7 @@ def test_tiny_model_separates_the_shapes(tiny):
     assert m["head_balanced_accuracy"]["pinch"] >= 0.75
 
 
+@pytest.mark.slow
 def test_training_is_seeded(tiny, tmp_path):
     from dvsgrasp.grasp._train import train_network
 
@@ -112,6 +114,7 @@ def test_ensemble_members_are_independent_and_averaged():
         build_network(members=0)
 
 
+@pytest.mark.slow
 def test_ensemble_is_the_mean_of_its_separately_trained_members(tiny, tmp_path):
     from dvsgrasp.grasp._model import DEFAULT_ARCH
     from dvsgrasp.grasp._train import load_network, torch_probabilities, train_model, train_network
@@ -269,6 +272,7 @@ def test_model_errors(tiny, tmp_path):
         load_model(out).predict(np.zeros((2, 32, 32), np.float32))
 
 
+@pytest.mark.slow
 def test_train_command_with_estimated_orientation(tmp_path, capsys):
     """`dvsgrasp train` end to end on the paper's path: PRST+NDIST estimates, cache reused on the second run."""
     from dvsgrasp.cli import main

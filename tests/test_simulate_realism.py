@@ -25,6 +25,7 @@ def test_support_needs_a_neighbour_within_the_time():
 
 
 def test_window_stats_on_a_known_window():
+    pytest.importorskip("skimage", reason="the realism measures need scikit-image ([realism] extra)")
     # 2000 events on a 3-px-wide vertical band, 20 ms long, 60 % ON
     rng = np.random.default_rng(0)
     n = 2000
@@ -44,6 +45,7 @@ def test_window_stats_on_a_known_window():
 
 @pytest.mark.real
 def test_simulated_pen_falls_in_the_real_pen_range(pen_recording_path):
+    pytest.importorskip("skimage", reason="the realism measures need scikit-image ([realism] extra)")
     from dvsgrasp import read_events
 
     real = window_stats(read_events(pen_recording_path))
