@@ -59,6 +59,9 @@ _LAZY = {
     "HandController": "hand",
     "SimulatedHand": "hand",
     "UdpHand": "hand",
+    # labelled real windows, object selection, scale-out
+    "select_object": "select",
+    "read_labels": "labels",
 }
 
 __all__ = [
