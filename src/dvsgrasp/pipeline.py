@@ -2,7 +2,8 @@
 
 Data flow per N-event window (window k = events [kN, (k+1)N) of the valid events received)::
 
-    background-activity filter (state spans windows) → estimate_orientation → grasp_input → model.predict
+    background-activity filter (state spans windows) → select_object (is one object in view?)
+        → estimate_orientation → grasp_input → model.predict
 
 Then a :class:`Fuser` collects the windows of one approach and issues a single hand command
 (``rotate_wrist(angle_deg)`` then ``set_grasp(grasp)``) once the most recent windows agree and are
@@ -39,6 +40,7 @@ __all__ = [
 
 from .grasp import GRASPS
 from .grasp._decision import DEFAULT_RULE, decide
+from .select import DEFAULT_MAX_COVERAGE, select_object
 
 
 def axis_mean(angles_deg: Sequence[float], weights: Sequence[float] | None = None) -> tuple[float, float]:
@@ -71,6 +73,8 @@ class PipelineConfig:
     orientation : a method of :data:`dvsgrasp.orientation.METHODS` (default ``"combined"``; ``"prst"``: PRST+NDIST
         with our additions, ``"paper"``: as the paper writes it, ``"pca"``).
     noise_filter : apply the background-activity filter before the ROI.
+    max_coverage : a window whose events cover more than this share of the view shows a scene, not an object: it
+        abstains and clears the fused windows (:func:`dvsgrasp.select.select_object`; 1.0 turns the check off).
     min_window_score : a window abstains (``grasp`` = None) when its decided grasp's probability is below this.
     grasp_rule : how a grasp is decided from the heads (:data:`dvsgrasp.grasp.DECISION_RULES`): ``"applicable"``
         (the default: the grasp most likely applicable under Table I, tripod wherever power is; chosen by
@@ -87,6 +91,7 @@ class PipelineConfig:
     n_events: int = 2000
     orientation: str = "combined"
     noise_filter: bool = True
+    max_coverage: float = DEFAULT_MAX_COVERAGE
     min_window_score: float = 0.5
     grasp_rule: str = DEFAULT_RULE
     fuse_windows: int = 5
@@ -97,6 +102,8 @@ class PipelineConfig:
     rearm_us: int | None = None
 
     def __post_init__(self) -> None:
+        if not 0.0 < self.max_coverage <= 1.0:
+            raise ValueError(f"max_coverage must be in (0, 1], got {self.max_coverage}")
         if self.n_events < 10:
             raise ValueError(f"n_events must be >= 10, got {self.n_events}")
         from .grasp import DECISION_RULES
@@ -114,10 +121,11 @@ class PipelineConfig:
 
 @dataclass(frozen=True)
 class WindowDecision:
-    """What one window says. ``grasp`` is None when the window abstains.
+    """What one window says. ``grasp`` is None when the window abstains, and ``reason`` says why.
 
     ``n_events`` counts the window's events, ``n_used`` those inside the spatial ROI after the noise filter (the
-    events the estimators saw, as ``dvsgrasp orient`` reports them).
+    events the estimators saw, as ``dvsgrasp orient`` reports them). ``object_in_view`` is False when the window
+    shows a scene rather than one object (:func:`dvsgrasp.select.select_object`).
     """
 
     window: int
@@ -130,6 +138,8 @@ class WindowDecision:
     grasp: str | None
     scores: dict[str, float]
     confidence: float
+    reason: str = ""
+    object_in_view: bool = True
 
     def to_json(self) -> dict[str, Any]:
         # Rounded for reading only; the fuser works on the full values, in which two confident heads
@@ -166,7 +176,8 @@ class Decision:
 class Fuser:
     """Fuse the usable windows of one approach into one command (or an abstention).
 
-    A window is usable when its orientation is reliable and its scores exist. The fuser keeps the
+    A window is usable when its orientation is reliable and its scores exist. A window that shows no object (a
+    scene) breaks the approach: the windows before it are dropped. The fuser keeps the
     most recent ``fuse_windows`` usable windows and issues once all of: at least ``min_windows`` of them,
     their angles' circular spread ≤ ``max_spread_deg``, the vote for the fused grasp (the mean scores decided by
     ``grasp_rule``: :func:`dvsgrasp.grasp.decide`) ≥ ``min_agreement`` and its probability ≥ ``min_confidence``. After issuing it stays
@@ -182,6 +193,7 @@ class Fuser:
         self.issued: Decision | None = None
         self.n_seen = 0
         self.n_usable = 0
+        self.n_no_object = 0
 
     def _evaluate(self) -> Decision:
         cfg = self.config
@@ -222,7 +234,13 @@ class Fuser:
     def add(self, window: WindowDecision) -> Decision | None:
         """Take one window; return the Decision the moment a command issues, else None."""
         self.n_seen += 1
-        if self.issued is not None or not window.reliable or not window.scores:
+        if self.issued is not None:
+            return None
+        if not window.object_in_view:
+            self.n_no_object += 1
+            self._recent.clear()  # the evidence of an approach must come from an unbroken view of the object
+            return None
+        if not window.reliable or not window.scores:
             return None
         self.n_usable += 1
         self._recent.append(window)
@@ -237,7 +255,11 @@ class Fuser:
         if self.issued is not None:
             return self.issued
         d = self._evaluate()
-        return replace(d, issued=False, angle_deg=None, grasp=None)
+        reason = d.reason
+        if self.n_no_object:
+            scene = f"no single object in view in {self.n_no_object} of {self.n_seen} windows"
+            reason = scene if not self._recent else f"{scene}; {reason}"
+        return replace(d, issued=False, angle_deg=None, grasp=None, reason=reason)
 
 
 @dataclass
@@ -319,10 +341,16 @@ class Pipeline:
         used = self._filter(events) if self._filter is not None else events
         self.stats.dropped_noise += len(events) - len(used)
         self.stats.used += len(used)
+        t0, t1 = int(events["t"][0]), int(events["t"][-1])
+        sel = select_object(used, self.sensor_size, max_coverage=cfg.max_coverage)
+        if not sel.found:
+            return WindowDecision(self._window_index, t0, t1, len(events), len(used), None, False, None, {}, 0.0,
+                                  reason=sel.reason, object_in_view=False)
         orient = estimate_orientation(used, self.sensor_size, method=cfg.orientation, noise_filter=False)
         scores: dict[str, float] = {}
         grasp = None
         confidence = 0.0
+        reason = orient.reason
         angle = float(orient.angle_deg) if orient.reliable else None
         if orient.reliable:
             x = grasp_input(used, orient.angle_deg, sensor_size=self.sensor_size, **self._input_kwargs)
@@ -332,10 +360,12 @@ class Pipeline:
             confidence = float(p)
             if confidence >= cfg.min_window_score:
                 grasp = GRASPS[int(best)]
+            else:
+                reason = f"low grasp score ({confidence:.2f} < {cfg.min_window_score:g})"
         return WindowDecision(
             window=self._window_index,
-            t_start_us=int(events["t"][0]),
-            t_end_us=int(events["t"][-1]),
+            t_start_us=t0,
+            t_end_us=t1,
             n_events=len(events),
             n_used=int(orient.n_used),  # as `dvsgrasp orient`: events inside the ROI after the noise filter
             angle_deg=None if angle is None else round(angle, 3),
@@ -343,6 +373,7 @@ class Pipeline:
             grasp=grasp,
             scores=scores,
             confidence=confidence,
+            reason=reason,
         )
 
     # ---- streaming ----------------------------------------------------------------------------------------

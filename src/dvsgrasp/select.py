@@ -15,6 +15,14 @@ the symmetry away from the object. :func:`select_object` keeps the object's clus
 Chosen on the benchmark's seen classes and the development real recordings (docs/orientation.md); the numbers
 are ``DEFAULT_GROW_PX``, ``DEFAULT_MIN_SHARE`` and ``DEFAULT_MAX_GAP``.
 
+Nothing to grasp
+----------------
+A graspable object, seen from where the hand pre-shapes, fills part of the view; a room, a street, a person or a
+face seen by a moving camera fire edges over most of it. So a window whose dilated events (step 1) cover more than
+``max_coverage`` of the sensor's area (``DEFAULT_MAX_COVERAGE``) shows a scene, not an object: the selection says so
+in ``reason`` and the pipeline abstains (docs/scenes.md; the threshold lies above every seen-class window of the
+benchmark and every labelled window of the development recordings, chosen on those alone).
+
 Convention
 ----------
 Events are :data:`dvsgrasp.events.EVENT_DTYPE` arrays, x right, y up; masks are over events (``(n,)`` bool).
@@ -27,7 +35,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-__all__ = ["Selection", "select_object", "components", "DEFAULT_GROW_PX", "DEFAULT_MIN_SHARE", "DEFAULT_MAX_GAP"]
+__all__ = ["Selection", "select_object", "components", "DEFAULT_GROW_PX", "DEFAULT_MIN_SHARE", "DEFAULT_MAX_GAP",
+           "DEFAULT_MAX_COVERAGE"]
 
 #: Dilation that joins an outline's pieces, pixels on a 128-pixel-wide sensor (scaled with the sensor's size).
 DEFAULT_GROW_PX = 3
@@ -35,6 +44,8 @@ DEFAULT_GROW_PX = 3
 DEFAULT_MIN_SHARE = 0.1
 #: ... and its bounding box lies within this share of the core's box diagonal from the core's box.
 DEFAULT_MAX_GAP = 0.3
+#: A window whose dilated events cover more than this share of the view shows a scene, not one object.
+DEFAULT_MAX_COVERAGE = 0.35
 
 _EIGHT = np.ones((3, 3), dtype=bool)
 
@@ -53,12 +64,24 @@ class Selection:
         Components after the dilation (1: one cluster; more: stray blobs or other objects).
     n_kept : int
         Components kept as the object.
+    coverage : float
+        Share of the sensor's area within the dilation of an event of the window (0 to 1).
+    reason : str
+        Why the window shows no single graspable object (``""`` when it shows one): the events cover more than
+        ``max_coverage`` of the view, or the window is empty.
     """
 
     mask: np.ndarray
     share: float
     n_components: int
     n_kept: int
+    coverage: float = 0.0
+    reason: str = ""
+
+    @property
+    def found(self) -> bool:
+        """True when the window shows one object to grasp."""
+        return not self.reason
 
 
 def _dilate(mask: np.ndarray, r: int) -> np.ndarray:
@@ -82,7 +105,7 @@ def components(events: np.ndarray, sensor_size: tuple[int, int], grow: int) -> t
     """The 8-connected components of the pixels that fired, dilated by ``grow`` pixels.
 
     Returns ``(per_event, counts, labels)``: each event's component (1..K), the events per component (index 0,
-    the background, holds 0) and the ``(height, width)`` label image.
+    the background, holds 0) and the ``(height, width)`` label image (0 outside the dilated pixels).
     """
     w, h = int(sensor_size[0]), int(sensor_size[1])
     x = events["x"].astype(np.intp)
@@ -105,6 +128,7 @@ def select_object(
     grow_px: int = DEFAULT_GROW_PX,
     min_share: float = DEFAULT_MIN_SHARE,
     max_gap: float = DEFAULT_MAX_GAP,
+    max_coverage: float = DEFAULT_MAX_COVERAGE,
 ) -> Selection:
     """The object's events in one window (module notes).
 
@@ -115,13 +139,13 @@ def select_object(
     sensor_size : (width, height)
     grow_px : int
         Dilation in pixels for a 128-pixel sensor; ``round(grow_px × max(width, height) / 128)`` on others.
-    min_share, max_gap : float
-        See the module notes.
+    min_share, max_gap, max_coverage : float
+        See the module notes (``max_coverage=1`` never finds a scene).
 
     Returns
     -------
     Selection
-        An empty window gives an empty mask and share 0.
+        An empty window gives an empty mask, share 0 and a reason.
 
     Examples
     --------
@@ -132,10 +156,12 @@ def select_object(
     >>> sel = select_object(make_events(np.arange(51), x, y, np.ones(51)), (128, 128))
     >>> int(sel.mask.sum()), sel.n_components
     (50, 2)
+    >>> sel.found, round(sel.coverage, 3)                  # a line covers little of the view
+    (True, 0.027)
     """
     n = len(events)
     if n == 0:
-        return Selection(np.zeros(0, dtype=bool), 0.0, 0, 0)
+        return Selection(np.zeros(0, dtype=bool), 0.0, 0, 0, 0.0, "empty window")
     w, h = int(sensor_size[0]), int(sensor_size[1])
     grow = max(1, int(round(grow_px * max(w, h) / 128.0)))
     per_event, counts, lab = components(events, (w, h), grow)
@@ -156,4 +182,8 @@ def select_object(
             if np.hypot(gap_x, gap_y) > reach:
                 keep[j] = False  # a second object, further away than the object's own size
     mask = keep[per_event]
-    return Selection(mask, float(mask.mean()), int(n_lab), int(keep.sum()))
+    coverage = float(np.count_nonzero(lab)) / lab.size
+    reason = ""
+    if coverage > max_coverage:
+        reason = f"no single object in view: events cover {coverage:.0%} of it (> {max_coverage:.0%})"
+    return Selection(mask, float(mask.mean()), int(n_lab), int(keep.sum()), coverage, reason)

@@ -55,7 +55,7 @@ def _print_window(file: str, w: Any, as_json: bool) -> None:
         print(json.dumps({"file": file, **w.to_json()}), flush=True)
         return
     angle = "   --  " if w.angle_deg is None else f"{w.angle_deg:+7.1f}"
-    scores = " ".join(f"{g}={s:.2f}" for g, s in w.scores.items()) or "(no orientation)"
+    scores = " ".join(f"{g}={s:.2f}" for g, s in w.scores.items()) or f"({w.reason or 'no orientation'})"
     print(f"  window {w.window:4d}  t={w.t_start_us / 1e6:9.3f}s  angle {angle} deg  "
           f"grasp {w.grasp or '-':6s}  {scores}", flush=True)
 
