@@ -61,6 +61,7 @@ _LAZY = {
     "UdpHand": "hand",
     # labelled real windows, object selection, scale-out
     "select_object": "select",
+    "WindowChain": "chain",
     "read_labels": "labels",
 }
 

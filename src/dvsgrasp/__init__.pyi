@@ -56,6 +56,9 @@ from .hand import (
 from .select import (
     select_object as select_object,
 )
+from .chain import (
+    WindowChain as WindowChain,
+)
 from .labels import (
     read_labels as read_labels,
 )

@@ -4,10 +4,11 @@ Each 2000-event window goes through the pipeline's stages, timed one by one on o
 
 ============== ============================================================================================
 ``ba_filter``   the streaming background-activity filter (vectorised)
-``orientation`` :func:`dvsgrasp.estimate_orientation` with the default method (``combined``: object selection,
-                PRST+NDIST: ROI → I_s → S(θ) → candidates → W_D, the candidates' extents); beside it
-                ``orientation_<method>`` for every other registered method (``prst``, ``paper``, ``pca``)
-``grasp_input`` the back-rotated 64 × 64 input
+``select``      :func:`dvsgrasp.select.select_object`: is one object in view, and which events are it
+``orientation`` :func:`dvsgrasp.estimate_orientation` of the object's events with the default method (``combined``:
+                object selection, PRST+NDIST: ROI → I_s → S(θ) → candidates → W_D, the candidates' extents);
+                beside it ``orientation_<method>`` for every other registered method (``prst``, ``paper``, ``pca``)
+``grasp_input`` the back-rotated 64 × 64 input of the object's events
 ``grasp_model`` the three heads through onnxruntime (one thread)
 ``total``       :meth:`dvsgrasp.Pipeline.feed` of the window: all of the above plus fusion
 ============== ============================================================================================
@@ -37,7 +38,7 @@ from .events import Recording
 
 __all__ = ["bench_windows", "run_bench", "ba_filter_loop", "time_per_item", "startup_seconds", "STAGES"]
 
-STAGES = ("ba_filter", "orientation", "grasp_input", "grasp_model", "total")
+STAGES = ("ba_filter", "select", "orientation", "grasp_input", "grasp_model", "total")
 REFERENCE_STAGES = ("ba_filter_loop", "orientation_straightforward", "total_reference")
 
 _BENCH_CLASSES = ("pen", "can", "scissors", "wallet", "fork", "computer_mouse")
@@ -99,19 +100,22 @@ def time_per_item(fn: Callable[[Any], Any], items: Sequence[Any], repeat: int) -
 
 
 def _stage_times(ws: BenchWindows, model: Any, repeat: int, reference: bool) -> dict[str, np.ndarray]:
-    from .grasp import grasp_input
+    from .chain import WindowChain
     from .orientation import DEFAULT_METHOD, METHODS, estimate_orientation
     from .orientation._reference import straightforward_prst
     from .pipeline import Pipeline, PipelineConfig
+    from .select import select_object
     from .windows import BackgroundActivityFilter
 
     size = ws.sensor_size
-    ba = BackgroundActivityFilter(size)
-    used = [ba(w) for w in ws.raw]
-    angles = [estimate_orientation(w, size, noise_filter=None).angle_deg for w in used]
+    chain = WindowChain(size, input_kwargs=getattr(model, "input_kwargs", {}))
+    results = [chain(w) for w in ws.raw]  # the pipeline's stages, once, for the inputs of the later ones
+    used = [r.used for r in results]
+    objects = [r.events for r in results]
+    angles = [r.orientation.angle_deg if r.orientation is not None else 0.0 for r in results]
     angles = [a if np.isfinite(a) else 0.0 for a in angles]
-    kw = dict(getattr(model, "input_kwargs", {}))
-    inputs = [grasp_input(w, a, sensor_size=size, **kw)[None] for w, a in zip(used, angles)]
+    inputs = [chain.grasp_input(w, a)[None] for w, a in zip(objects, angles)]
+    ba = BackgroundActivityFilter(size)
     ba_t = BackgroundActivityFilter(size)
     pipe = Pipeline(size, PipelineConfig(), model=model)
     # the pipeline drops events older than those it has seen: shift each window after the last
@@ -125,15 +129,16 @@ def _stage_times(ws: BenchWindows, model: Any, repeat: int, reference: bool) -> 
 
     times = {
         "ba_filter": time_per_item(ba_t.mask, ws.raw, repeat),
-        "orientation": time_per_item(lambda w: estimate_orientation(w, size, noise_filter=None), used, repeat),
-        "grasp_input": time_per_item(lambda i: grasp_input(used[i], angles[i], sensor_size=size, **kw), range(len(used)), repeat),
+        "select": time_per_item(lambda w: select_object(w, size), used, repeat),
+        "orientation": time_per_item(lambda w: estimate_orientation(w, size, noise_filter=None), objects, repeat),
+        "grasp_input": time_per_item(lambda i: chain.grasp_input(objects[i], angles[i]), range(len(used)), repeat),
         "grasp_model": time_per_item(model.predict, inputs, repeat),
         "total": time_per_item(feed, ws.raw, repeat),
     }
     for m in METHODS:  # the other estimators, for comparison (not in the pipeline)
         if m != DEFAULT_METHOD:
             times[f"orientation_{m}"] = time_per_item(
-                lambda w, m=m: estimate_orientation(w, size, method=m, noise_filter=None), used, repeat)
+                lambda w, m=m: estimate_orientation(w, size, method=m, noise_filter=None), objects, repeat)
     if reference:
         last = np.full((size[1] + 2, size[0] + 2), np.iinfo(np.int64).min // 2, dtype=np.int64)
         sub = ws.raw[: max(3, len(ws.raw) // 4)]

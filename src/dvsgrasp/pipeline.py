@@ -2,8 +2,8 @@
 
 Data flow per N-event window (window k = events [kN, (k+1)N) of the valid events received)::
 
-    background-activity filter (state spans windows) → select_object (is one object in view?)
-        → estimate_orientation → grasp_input → model.predict
+    WindowChain: background-activity filter (state spans windows) → select_object (is one object in view?)
+        → estimate_orientation → grasp_input, of the object's events → model.predict
 
 Then a :class:`Fuser` collects the windows of one approach and issues a single hand command
 (``rotate_wrist(angle_deg)`` then ``set_grasp(grasp)``) once the most recent windows agree and are
@@ -40,7 +40,8 @@ __all__ = [
 
 from .grasp import GRASPS
 from .grasp._decision import DEFAULT_RULE, decide
-from .select import DEFAULT_MAX_COVERAGE, select_object
+from .chain import WindowChain
+from .select import DEFAULT_MAX_COVERAGE
 
 
 def axis_mean(angles_deg: Sequence[float], weights: Sequence[float] | None = None) -> tuple[float, float]:
@@ -314,7 +315,8 @@ class Pipeline:
             model = load_model()
         self.model = model
         # the grasp input must be built as the model's training inputs were (size, scale, ROI fraction)
-        self._input_kwargs = dict(getattr(model, "input_kwargs", {}))
+        self.chain = WindowChain(self.sensor_size, self.config.orientation, self.config.noise_filter,
+                                 self.config.max_coverage, getattr(model, "input_kwargs", {}))
         self.hand = hand
         self.fuser = Fuser(self.config)
         self.stats = StreamStats()
@@ -323,38 +325,24 @@ class Pipeline:
         self._fill = 0
         self._last_t = np.iinfo(np.int64).min
         self._window_index = 0
-        self._filter = self._make_filter()
 
     # ---- stages -------------------------------------------------------------------------------------------
-    def _make_filter(self) -> Any:
-        if not self.config.noise_filter:
-            return None
-        from .windows import BackgroundActivityFilter
-
-        return BackgroundActivityFilter(self.sensor_size)
-
     def _decide_window(self, events: np.ndarray) -> WindowDecision:
-        from .grasp import grasp_input
-        from .orientation import estimate_orientation
-
         cfg = self.config
-        used = self._filter(events) if self._filter is not None else events
-        self.stats.dropped_noise += len(events) - len(used)
-        self.stats.used += len(used)
+        r = self.chain(events)
+        self.stats.dropped_noise += len(events) - len(r.used)
+        self.stats.used += len(r.used)
         t0, t1 = int(events["t"][0]), int(events["t"][-1])
-        sel = select_object(used, self.sensor_size, max_coverage=cfg.max_coverage)
-        if not sel.found:
-            return WindowDecision(self._window_index, t0, t1, len(events), len(used), None, False, None, {}, 0.0,
-                                  reason=sel.reason, object_in_view=False)
-        orient = estimate_orientation(used, self.sensor_size, method=cfg.orientation, noise_filter=False)
+        if r.orientation is None:  # no single object in view
+            return WindowDecision(self._window_index, t0, t1, len(events), len(r.used), None, False, None, {}, 0.0,
+                                  reason=r.reason, object_in_view=False)
+        orient = r.orientation
         scores: dict[str, float] = {}
         grasp = None
         confidence = 0.0
-        reason = orient.reason
-        angle = float(orient.angle_deg) if orient.reliable else None
-        if orient.reliable:
-            x = grasp_input(used, orient.angle_deg, sensor_size=self.sensor_size, **self._input_kwargs)
-            probs = np.asarray(self.model.predict(x[None]), dtype=float)[0]
+        reason = r.reason
+        if r.input is not None:
+            probs = np.asarray(self.model.predict(r.input[None]), dtype=float)[0]
             scores = {g: float(p) for g, p in zip(GRASPS, probs)}  # full precision: see to_json
             best, p = decide(probs, cfg.grasp_rule)
             confidence = float(p)
@@ -368,7 +356,7 @@ class Pipeline:
             t_end_us=t1,
             n_events=len(events),
             n_used=int(orient.n_used),  # as `dvsgrasp orient`: events inside the ROI after the noise filter
-            angle_deg=None if angle is None else round(angle, 3),
+            angle_deg=round(float(orient.angle_deg), 3) if orient.reliable else None,
             reliable=bool(orient.reliable),
             grasp=grasp,
             scores=scores,

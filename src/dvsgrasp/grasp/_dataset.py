@@ -5,12 +5,12 @@ JSON object per recording with ``file`` (relative path), ``class``, ``instance``
 ``rotation_deg``, ``axis_deg`` (ground truth), ``grasps`` and ``split`` (seen / unseen).
 
 Each recording is cut into windows of 2000 events (window k = events [2000k, 2000(k+1)), the last
-incomplete window dropped); as in the pipeline, the background-activity filter drops noise events
-inside each window; each window's orientation is estimated (PRST+NDIST by default, as the
-paper: its inputs are "back-rotated data based on orientations estimated from our algorithm") and
-turned into a :func:`grasp_input`. Orientation is the slow step, so the result is cached in
+incomplete window dropped); each goes through the pipeline's own :class:`dvsgrasp.chain.WindowChain`: the
+background-activity filter drops noise events, the object selection keeps the object's events, their orientation is
+estimated (PRST+NDIST by default, as the paper: its inputs are "back-rotated data based on orientations estimated
+from our algorithm") and they are turned into a :func:`grasp_input`. Orientation is the slow step, so the result is cached in
 ``<cache_dir>/grasp_inputs_<key>.npz``; the key hashes the manifest, the parameters and the source
-code of the orientation, ROI and input stages, so a change to any of them rebuilds the cache.
+code of the chain, selection, orientation, ROI and input stages, so a change to any of them rebuilds the cache.
 """
 
 from __future__ import annotations
@@ -19,18 +19,18 @@ import hashlib
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
 from ..errors import CorruptDataError, DvsGraspError, FormatError
-from ._input import INPUT_SIZE, grasp_input
+from ._input import INPUT_SIZE
 from ._taxonomy import TABLE_I, UNSEEN_CLASSES, grasp_targets
 
 __all__ = ["GraspData", "read_manifest", "manifest_sha256", "load_grasp_data", "ORIENTATIONS"]
 
 #: How the back-rotation angle of each window is obtained: an estimator of the package, or the truth.
-ORIENTATIONS = ("prst", "pca", "truth")
+ORIENTATIONS = ("combined", "prst", "paper", "pca", "truth")
 
 _REQUIRED = ("file", "class", "instance", "pose", "axis_deg")
 
@@ -132,29 +132,13 @@ def _source_hash() -> str:
     paths = sorted(
         [here / "_input.py", here / "_dataset.py"]
         + [p for p in (pkg / "orientation").glob("*.py")]
-        + [p for p in (pkg / "roi.py", pkg / "windows.py") if p.exists()]
+        + [p for p in (pkg / "roi.py", pkg / "windows.py", pkg / "select.py", pkg / "chain.py") if p.exists()]
     )
     h = hashlib.sha256()
     for p in paths:
         h.update(p.name.encode())
         h.update(p.read_bytes())
     return h.hexdigest()[:16]
-
-
-def _orientation_fn(orientation: str) -> Callable[[np.ndarray, tuple[int, int], float], tuple[float, bool]]:
-    """``(events, sensor, truth) -> (angle_deg, reliable)`` for the chosen back-rotation angle."""
-    if orientation == "truth":
-        return lambda events, sensor, truth: (truth, True)
-    if orientation not in ORIENTATIONS:
-        raise ValueError(f"orientation must be one of {ORIENTATIONS}, got {orientation!r}")
-    from ..orientation import estimate_orientation
-
-    def estimate(events: np.ndarray, sensor: tuple[int, int], truth: float) -> tuple[float, bool]:
-        # The events are already noise-filtered, as the pipeline hands them over.
-        r = estimate_orientation(events, sensor, method=orientation, noise_filter=False)
-        return float(r.angle_deg), bool(r.reliable)
-
-    return estimate
 
 
 def _build(
@@ -169,28 +153,32 @@ def _build(
 ) -> dict[str, np.ndarray]:
     from tqdm.auto import tqdm
 
+    from ..chain import WindowChain
     from ..io import read_events
-    from ..windows import background_activity_filter
+    from ..windows import count_windows
 
-    angle_of = _orientation_fn(orientation)
+    if orientation not in ORIENTATIONS:
+        raise ValueError(f"orientation must be one of {ORIENTATIONS}, got {orientation!r}")
+    truth = orientation == "truth"
     cols: dict[str, list[Any]] = {
         k: [] for k in ("inputs", "classes", "instances", "poses", "recordings", "windows", "angle_deg", "axis_deg", "reliable")
     }
     for r, row in enumerate(tqdm(rows, desc=f"grasp inputs ({orientation})", unit="rec", disable=not progress)):
         rec = read_events(dataset_dir / row["file"])
-        ev = rec.events
-        sensor = rec.sensor_size
-        # As the pipeline does: windows of raw events, then the background-activity filter (whose memory
-        # spans windows, i.e. the whole recording filtered at once) keeps the events the stages see.
-        keep = background_activity_filter(rec, return_mask=True) if noise_filter else np.ones(len(ev), dtype=bool)
-        for k in range(len(ev) // window):
-            sl = slice(k * window, (k + 1) * window)
-            w = ev[sl][keep[sl]]
-            if len(w) < 2:
+        # The pipeline's own chain (dvsgrasp.chain): filter, object selection, orientation, grasp input.
+        chain = WindowChain(rec.sensor_size, "combined" if truth else orientation, noise_filter,
+                            input_kwargs={"size": size, "scale": scale})
+        for k, w in count_windows(rec.events, window):
+            used = chain.filter(w)
+            if len(used) < 2:
                 continue
-            angle, reliable = angle_of(w, sensor, float(row["axis_deg"]))
-            cols["reliable"].append(reliable)
-            cols["inputs"].append(grasp_input(w, angle, sensor_size=sensor, size=size, scale=scale).astype(np.float16))
+            res = chain.after_filter(used, float(row["axis_deg"]) if truth else None, always_input=True)
+            if res.input is None:  # no object in view: the pipeline never shows such a window to the heads
+                continue
+            assert res.orientation is not None
+            angle = float(row["axis_deg"]) if truth else float(res.orientation.angle_deg)
+            cols["reliable"].append(True if truth else bool(res.orientation.reliable))
+            cols["inputs"].append(res.input.astype(np.float16))
             cols["classes"].append(row["class"])
             cols["instances"].append(int(row["instance"]))
             cols["poses"].append(str(row["pose"]))
@@ -229,9 +217,11 @@ def load_grasp_data(
     ----------
     dataset_dir : str or Path
         A benchmark directory with ``manifest.jsonl``.
-    orientation : {"prst", "pca", "truth"}
-        Back-rotation angle: the PRST+NDIST estimate (the paper's), the PCA estimate, or the manifest's
-        ground-truth ``axis_deg`` (for studies only).
+    orientation : {"prst", "combined", "paper", "pca", "truth"}
+        Back-rotation angle: an estimator of :data:`dvsgrasp.orientation.METHODS` (the shipped model was trained
+        on ``"prst"``), or the manifest's ground-truth ``axis_deg`` (for studies only). Each window goes through
+        the pipeline's :class:`dvsgrasp.chain.WindowChain` (filter, object selection, orientation, input);
+        windows that show no object are left out, as the pipeline never shows them to the heads.
     window : int
         Events per window (2000 as in the paper).
     size : int
