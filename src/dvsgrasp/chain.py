@@ -25,12 +25,9 @@ from typing import Any, Iterator, Mapping
 import numpy as np
 
 from .orientation import DEFAULT_METHOD, METHODS, OrientationResult, estimate_orientation
-from .select import DEFAULT_MAX_COVERAGE, Selection, select_object
+from .select import DEFAULT_MAX_COVERAGE, MIN_SELECTED, Selection, select_object
 
-__all__ = ["WindowChain", "WindowResult", "MIN_SELECTED"]
-
-#: A selection that keeps fewer events than this is not used (the window's events go on unselected).
-MIN_SELECTED = 20
+__all__ = ["WindowChain", "WindowResult"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -130,7 +127,8 @@ class WindowChain:
         events = used[sel.mask] if MIN_SELECTED <= kept < len(used) else used
         if not sel.found:
             return WindowResult(used, sel, events, None, None)
-        r = estimate_orientation(events, self.sensor_size, method=self.orientation, noise_filter=False)
+        # combined would select the object again: it is selected already
+        r = estimate_orientation(events, self.sensor_size, method=self.orientation, noise_filter=False, select=False)
         angle = r.angle_deg if angle_deg is None else angle_deg
         wanted = r.reliable or angle_deg is not None or always_input
         x = self.grasp_input(events, angle) if wanted and np.isfinite(angle) else None

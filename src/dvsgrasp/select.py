@@ -36,7 +36,7 @@ import numpy as np
 from scipy import ndimage
 
 __all__ = ["Selection", "select_object", "components", "DEFAULT_GROW_PX", "DEFAULT_MIN_SHARE", "DEFAULT_MAX_GAP",
-           "DEFAULT_MAX_COVERAGE"]
+           "DEFAULT_MAX_COVERAGE", "MIN_SELECTED"]
 
 #: Dilation that joins an outline's pieces, pixels on a 128-pixel-wide sensor (scaled with the sensor's size).
 DEFAULT_GROW_PX = 3
@@ -46,6 +46,8 @@ DEFAULT_MIN_SHARE = 0.1
 DEFAULT_MAX_GAP = 0.3
 #: A window whose dilated events cover more than this share of the view shows a scene, not one object.
 DEFAULT_MAX_COVERAGE = 0.35
+#: A selection that keeps fewer events than this is not used (the window's events go on unselected).
+MIN_SELECTED = 20
 
 _EIGHT = np.ones((3, 3), dtype=bool)
 

@@ -53,7 +53,7 @@ from ._prst import (
     symmetry_curve,
     weighted_distances,
 )
-from ..select import select_object
+from ..select import MIN_SELECTED, select_object
 from ._result import OrientationResult, angle_error, wrap_angle
 
 __all__ = [
@@ -203,6 +203,9 @@ def estimate_orientation(
     line_std_px : float
         Events whose spread across their principal axis is below this (sensor pixels) lie on a single straight
         line: unreliable.
+    select : bool
+        For ``"combined"``: find the object's events first (:func:`~dvsgrasp.select.select_object`). False when
+        the caller has done so already (:class:`dvsgrasp.chain.WindowChain`).
 
     Returns
     -------
@@ -251,7 +254,7 @@ _PRST_DEFAULTS: dict[str, Any] = dict(
     size=DEFAULT_ROI_SIZE, fraction=DEFAULT_ROI_FRACTION, sigma=DEFAULT_SIGMA, n_axes=DEFAULT_N_AXES,
     margin=DEFAULT_MARGIN, stride=DEFAULT_STRIDE, mirror_step=2, edge_threshold=DEFAULT_EDGE_THRESHOLD,
     candidates=DEFAULT_CANDIDATES, perpendicular_tol_deg=15.0, min_symmetry=DEFAULT_MIN_SYMMETRY, refine=True,
-    min_peak_symmetry=DEFAULT_MIN_PEAK_SYMMETRY, pad_square=True, min_events=10, line_std_px=0.5,
+    min_peak_symmetry=DEFAULT_MIN_PEAK_SYMMETRY, pad_square=True, min_events=10, line_std_px=0.5, select=True,
 )
 _OPTIONS = frozenset(_PRST_DEFAULTS)
 
@@ -428,10 +431,13 @@ def _combined(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **opt
     Otherwise the window is as reliable as PRST's own answer (its W_D choice's S against ``min_peak_symmetry``),
     also where the extents chose another strong candidate (those rise at least halfway up S).
     """
-    sel = select_object(ev, sensor_size)
-    kept = int(sel.mask.sum())
-    share = sel.share if kept >= 20 else 1.0  # too little left: the selection is not used
-    used = ev if kept == len(ev) or kept < 20 else ev[sel.mask]
+    if options.get("select", True):
+        sel = select_object(ev, sensor_size)
+        kept = int(sel.mask.sum())
+        share = sel.share if kept >= MIN_SELECTED else 1.0  # too little left: the selection is not used
+        used = ev if kept == len(ev) or kept < MIN_SELECTED else ev[sel.mask]
+    else:  # the caller (the window chain) has selected the object's events already
+        share, used = float("nan"), ev
     r = _prst(used, sensor_size, n_events, **options)
     if r.reliable and len(r.candidates_deg) > 1:
         axes = list(r.axes_deg)
