@@ -74,3 +74,16 @@ def test_the_fast_dilation_equals_scipys():
     for r in (1, 3, 8):
         m = rng.random((90, 140)) < 0.02
         assert np.array_equal(_dilate(m, r), ndimage.binary_dilation(m, np.ones((3, 3), bool), iterations=r))
+
+
+def test_a_straight_edge_across_the_view_is_not_the_object():
+    # a table's edge: a thin line from border to border holding more events than the object
+    pen = shape_events("ellipse", 20.0, n_events=900, centre=(40.0, 70.0), scale=0.6)
+    t = np.arange(1500)
+    x = np.linspace(0, 127, 1500).astype(np.int64)
+    edge = make_events(t + 0.5, x, np.clip(10 + x // 4, 0, 127), np.ones(1500))
+    sel = select_object(_join(pen, edge), (128, 128))
+    assert sel.mask.sum() == len(pen) and sel.n_kept == 1
+    # with the rule off the edge is the core and the pen near it joins it; nothing but the edge: left as it is
+    assert select_object(_join(pen, edge), (128, 128), line_std_px=0.0).mask.sum() == len(pen) + len(edge)
+    assert select_object(edge, (128, 128)).mask.all()

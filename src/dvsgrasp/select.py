@@ -12,6 +12,10 @@ the symmetry away from the object. :func:`select_object` keeps the object's clus
 3. other components are kept when they hold at least ``min_share`` of the core's events (not a stray blob) and
    lie within ``max_gap`` × the core's bounding-box diagonal of the core's box (not a second object further away).
 
+A component that reaches the sensor's border on two sides and is a thin straight band (its events spread less
+than ``line_std_px`` across their principal axis) is a straight edge across the view — a table's edge, a door
+frame — and is never the object (``DEFAULT_LINE_STD_PX``), unless the window holds nothing else.
+
 Chosen on the benchmark's seen classes and the development real recordings (docs/orientation.md); the numbers
 are ``DEFAULT_GROW_PX``, ``DEFAULT_MIN_SHARE`` and ``DEFAULT_MAX_GAP``.
 
@@ -36,7 +40,7 @@ import numpy as np
 from scipy import ndimage
 
 __all__ = ["Selection", "select_object", "components", "DEFAULT_GROW_PX", "DEFAULT_MIN_SHARE", "DEFAULT_MAX_GAP",
-           "DEFAULT_MAX_COVERAGE", "MIN_SELECTED"]
+           "DEFAULT_MAX_COVERAGE", "DEFAULT_LINE_STD_PX", "MIN_SELECTED"]
 
 #: Dilation that joins an outline's pieces, pixels on a 128-pixel-wide sensor (scaled with the sensor's size).
 DEFAULT_GROW_PX = 3
@@ -46,6 +50,9 @@ DEFAULT_MIN_SHARE = 0.1
 DEFAULT_MAX_GAP = 0.3
 #: A window whose dilated events cover more than this share of the view shows a scene, not one object.
 DEFAULT_MAX_COVERAGE = 0.35
+#: A component that reaches the border on two sides and spreads less than this across its axis (pixels on a
+#: 128-pixel sensor, scaled with it) is a straight edge across the view (a table's edge), not an object.
+DEFAULT_LINE_STD_PX = 1.5
 #: A selection that keeps fewer events than this is not used (the window's events go on unselected).
 MIN_SELECTED = 20
 
@@ -123,6 +130,35 @@ def components(events: np.ndarray, sensor_size: tuple[int, int], grow: int) -> t
     return per_event, counts, lab
 
 
+def _lines_across(events: np.ndarray, per_event: np.ndarray, counts: np.ndarray, boxes: list, sensor_size: tuple[int, int],
+                  max_std: float) -> np.ndarray:
+    """Per component (index 0: the background, never a line): is it a straight edge across the view — it reaches the
+    sensor's border on two sides and its events spread less than ``max_std`` pixels across their principal axis?"""
+    w, h = sensor_size
+    n = len(counts)
+    line = np.zeros(n, dtype=bool)
+    touches = np.zeros(n, dtype=np.int64)
+    for j, b in enumerate(boxes, start=1):
+        if b is None:
+            continue
+        by, bx = b
+        touches[j] = int(bx.start == 0) + int(bx.stop == w) + int(by.start == 0) + int(by.stop == h)
+    cand = np.flatnonzero(touches >= 2)
+    if len(cand) == 0:
+        return line
+    x = events["x"].astype(np.float64)
+    y = events["y"].astype(np.float64)
+    c = np.maximum(counts, 1).astype(np.float64)
+    mx = np.bincount(per_event, weights=x, minlength=n) / c
+    my = np.bincount(per_event, weights=y, minlength=n) / c
+    sxx = np.bincount(per_event, weights=x * x, minlength=n) / c - mx**2
+    syy = np.bincount(per_event, weights=y * y, minlength=n) / c - my**2
+    sxy = np.bincount(per_event, weights=x * y, minlength=n) / c - mx * my
+    minor = 0.5 * (sxx + syy) - np.sqrt(np.maximum(0.25 * (sxx - syy) ** 2 + sxy**2, 0.0))
+    line[cand] = np.sqrt(np.maximum(minor[cand], 0.0)) < max_std
+    return line
+
+
 def select_object(
     events: np.ndarray,
     sensor_size: tuple[int, int],
@@ -131,6 +167,7 @@ def select_object(
     min_share: float = DEFAULT_MIN_SHARE,
     max_gap: float = DEFAULT_MAX_GAP,
     max_coverage: float = DEFAULT_MAX_COVERAGE,
+    line_std_px: float = DEFAULT_LINE_STD_PX,
 ) -> Selection:
     """The object's events in one window (module notes).
 
@@ -141,8 +178,8 @@ def select_object(
     sensor_size : (width, height)
     grow_px : int
         Dilation in pixels for a 128-pixel sensor; ``round(grow_px × max(width, height) / 128)`` on others.
-    min_share, max_gap, max_coverage : float
-        See the module notes (``max_coverage=1`` never finds a scene).
+    min_share, max_gap, max_coverage, line_std_px : float
+        See the module notes (``max_coverage=1`` never finds a scene, ``line_std_px=0`` no edge across the view).
 
     Returns
     -------
@@ -168,11 +205,14 @@ def select_object(
     grow = max(1, int(round(grow_px * max(w, h) / 128.0)))
     per_event, counts, lab = components(events, (w, h), grow)
     n_lab = len(counts) - 1
-    core = int(np.argmax(counts))
-    keep = counts >= min_share * counts[core]
+    boxes = ndimage.find_objects(lab)
+    line = _lines_across(events, per_event, counts, boxes, (w, h), line_std_px * max(w, h) / 128.0)
+    if line[1:].all():
+        line[:] = False  # nothing but straight edges: leave the window as it is
+    core = int(np.argmax(np.where(line, 0, counts)))
+    keep = (counts >= min_share * counts[core]) & ~line
     keep[0] = False
     if n_lab > 1 and keep.sum() > 1:
-        boxes = ndimage.find_objects(lab)
         cy, cx = boxes[core - 1]
         reach = max_gap * np.hypot(cy.stop - cy.start, cx.stop - cx.start)
         for j in np.flatnonzero(keep):

@@ -123,11 +123,27 @@ def _decisions(args: argparse.Namespace, report: Path) -> Any:
     return decisions_report_section(res)
 
 
+def _selection(args: argparse.Namespace, report: Path) -> Any:
+    """The object selection against the truth of a scene benchmark; returns the section."""
+    from ..evaluate import selection_report_section, selection_results, write_selection_report
+
+    res = selection_results(args.dataset)
+    if "all" not in res["table"]:
+        raise DvsGraspError(f"{args.dataset}: no scene recordings (build one with dvsgrasp synth --scene cluttered)")
+    write_selection_report(res, report)
+    a, b = res["table"]["all"]["selection"], res["table"]["all"]["all events"]
+    print(f"selection ({a['windows']} scene windows): target events kept {100 * a['target_kept']:.2f} %, precision "
+          f"{100 * a['precision']:.2f} % (all events: {100 * b['precision']:.2f} %), box IoU {100 * a['box_iou']:.2f} % "
+          f"({100 * b['box_iou']:.2f} %) -> {report / 'selection.md'}")
+    return selection_report_section(res)
+
+
 #: One function per table: name -> function(args, report_dir) returning a ReportSection.
 TABLES: dict[str, Callable[[argparse.Namespace, Path], Any]] = {
     "ii": _table_ii,
     "iii": _table_iii,
     "decisions": _decisions,
+    "selection": _selection,
 }
 
 

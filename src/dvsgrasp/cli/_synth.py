@@ -28,6 +28,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--min-windows", type=int, default=4, metavar="N",
                    help="full 2000-event windows per recording, at least (default 4)")
     p.add_argument("--workers", type=int, default=None, metavar="N", help="processes (default: all cores)")
+    p.add_argument("--scene", choices=("clean", "cluttered", "mixed"), default="clean",
+                   help="clean: the object alone on white (the paper's view, default); cluttered: other objects, the "
+                        "table's edge and texture, a hand, the distance; mixed: half and half (docs/scenes.md)")
     p.add_argument("--contact-sheet", metavar="PATH", help="also save a PNG with one event frame per class, instance and pose")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_scheduler_arg(p)
@@ -60,6 +63,7 @@ def _run(args: argparse.Namespace) -> int:
         contact_sheet=args.contact_sheet,
         progress=not args.no_progress,
         scheduler=args.scheduler,
+        scene=args.scene,
     )
     n_events = sum(r["n_events"] for r in rows)
     print(f"wrote {len(rows)} recordings ({n_events} events) and {args.out_dir.rstrip('/')}/manifest.jsonl")

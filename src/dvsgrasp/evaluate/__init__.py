@@ -7,6 +7,8 @@
 - Real recordings as the judge (label files from ``dvsgrasp label``, label-free checks): :func:`real_results`
   computes, :func:`write_real_report` writes.
 - The pipeline's abstention trade-off: :func:`evaluate_decisions`.
+- The object selection against a scene benchmark's truth: :func:`selection_results` computes (mergeable over
+  shards: :func:`merge_selection`), :func:`write_selection_report` writes.
 - The report page: :func:`write_index` with one :class:`ReportSection` per table.
 
 Names are imported on first use, so that importing this package stays light.
@@ -32,6 +34,10 @@ _LAZY = {
     "PAPER_TABLE_III": "_grasp",
     "evaluate_decisions": "_decisions",
     "decisions_report_section": "_decisions",
+    "selection_results": "_selection",
+    "merge_selection": "_selection",
+    "write_selection_report": "_selection",
+    "selection_report_section": "_selection",
     "ReportSection": "_report",
     "write_index": "_report",
 }

@@ -7,13 +7,17 @@
   several instances each, front and back poses, grasp axis along +y.
 - :class:`MotionConfig`, :func:`simulate_recording` — one recording of an object seen from the wrist
   of an approaching, turning hand.
+- :data:`SCENES`, :class:`ClutterConfig`, :func:`compose_scene` — cluttered scenes: other objects, the table's
+  edge and texture, a hand holding the target, the distance (``dvsgrasp synth --scene``).
 - :func:`build_benchmark` — the seeded benchmark: AEDAT 2.0 files and ``manifest.jsonl``
   (``dvsgrasp synth``).
 
 See ``docs/simulator.md`` for the model and ``docs/realism.md`` for its comparison with a real DVS128.
 """
 
-from ._dataset import MANIFEST, WINDOW_EVENTS, build_benchmark, read_manifest, rotations, save_contact_sheet
+from ._clutter import SCENES, ClutterConfig, compose_scene
+from ._dataset import (MANIFEST, WINDOW_EVENTS, build_benchmark, read_manifest, read_target_events, rotations,
+                       save_contact_sheet)
 from ._objects import AXIS_DEFINITION, CLASSES, GRASPS_BY_CLASS, POSES, UNSEEN_CLASSES, ObjectTexture, render_object
 from ._scene import MotionConfig, recording_seed, simulate_recording, wrap_angle
 from ._sensor import DvsSensor, SensorConfig, merge_with_refractory, simulate_events
@@ -35,7 +39,11 @@ __all__ = [
     "recording_seed",
     "wrap_angle",
     "build_benchmark",
+    "SCENES",
+    "ClutterConfig",
+    "compose_scene",
     "read_manifest",
+    "read_target_events",
     "rotations",
     "save_contact_sheet",
     "MANIFEST",

@@ -28,11 +28,13 @@ import numpy as np
 
 from .._version import __version__
 from ..executor import map_tasks
+from ._clutter import SCENES, ClutterConfig, compose_scene
 from ._objects import CLASSES, GRASPS_BY_CLASS, POSES, UNSEEN_CLASSES, render_object
 from ._scene import MotionConfig, simulate_recording, wrap_angle
 from ._sensor import SensorConfig
 
-__all__ = ["build_benchmark", "rotations", "read_manifest", "save_contact_sheet", "MANIFEST", "WINDOW_EVENTS"]
+__all__ = ["build_benchmark", "rotations", "read_manifest", "read_target_events", "save_contact_sheet", "MANIFEST",
+           "WINDOW_EVENTS", "TARGET_SUFFIX"]
 
 MANIFEST = "manifest.jsonl"
 #: The paper's constant event window, used to size each recording (≥ ``min_windows`` full windows).
@@ -58,6 +60,19 @@ def _file_name(name: str, instance: int, pose: str, rot: float) -> str:
     return f"{name}/{name}_i{instance}_{pose}_r{r}.aedat"
 
 
+#: A scene's per-event truth beside its recording: ``np.packbits`` of "this event lies on the target".
+TARGET_SUFFIX = ".target.npy"
+
+
+def read_target_events(dataset_dir: str | os.PathLike[str], row: dict[str, Any]) -> np.ndarray | None:
+    """Per event of a scene recording: does it lie on the target? None for a clean recording (all of them do)."""
+    scene = row.get("scene")
+    if not scene:
+        return None
+    bits = np.load(Path(dataset_dir) / scene["target_file"], allow_pickle=False)
+    return np.unpackbits(bits, count=int(row["n_events"])).astype(bool)
+
+
 #: The creation time every simulated recording's AEDAT header states (2000-01-01T00:00:00Z, in ms).
 CREATION_TIME_MS = 946_684_800_000
 
@@ -67,13 +82,30 @@ def _task(args: tuple) -> tuple[list[dict[str, Any]], np.ndarray | None]:
     from ..io import write_events  # imported here: the worker processes import the package lazily
     from ..viz import event_frame_rgb
 
-    out_dir, name, instance, pose, rots, seed, sensor, motion, min_events, preview_rot = args
+    out_dir, name, instance, pose, rots, seed, sensor, motion, min_events, preview_rot, scene, clutter = args
     texture = render_object(name, instance, pose, seed)
     rows = []
     preview = None
     for rot in rots:
-        rec = simulate_recording(name, instance, pose, rot, seed, min_events=min_events, sensor=sensor,
-                                 motion=motion, texture=texture)
+        contents = None
+        if scene != "clean" and (scene == "cluttered" or _scene_rng(seed, name, instance, pose, rot).random() < 0.5):
+            rng = _scene_rng(seed, name, instance, pose, rot)
+            rng.random()  # the draw that chose the scene kind for "mixed": the same stream either way
+            tex, target, contents = compose_scene(name, instance, pose, seed, rng, clutter)
+            k = contents["scale"]  # the scene's distance scales the wrist's range of distances
+            m = replace(motion, scale_range=(motion.scale_range[0] * k, motion.scale_range[1] * k))
+            rec = simulate_recording(name, instance, pose, rot, seed, min_events=min_events, sensor=sensor,
+                                     motion=m, texture=tex, target_mask=target)
+            on = rec.meta.pop("target_events")
+            contents.update(_window_truth(rec.events, on))
+            # per event: on the target or not, as packed bits beside the recording (a few hundred bytes)
+            side = _file_name(name, instance, pose, rot).replace(".aedat", TARGET_SUFFIX)
+            (Path(out_dir) / side).parent.mkdir(parents=True, exist_ok=True)
+            np.save(Path(out_dir) / side, np.packbits(on))
+            contents["target_file"] = side
+        else:
+            rec = simulate_recording(name, instance, pose, rot, seed, min_events=min_events, sensor=sensor,
+                                     motion=motion, texture=texture)
         rel = _file_name(name, instance, pose, rot)
         path = Path(out_dir) / rel
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -96,8 +128,32 @@ def _task(args: tuple) -> tuple[list[dict[str, Any]], np.ndarray | None]:
             "seed": int(seed),
             "n_events": int(len(rec.events)),
             "duration_us": int(rec.meta["duration_us"]),
+            **({"scene": contents} if contents is not None else {}),
         })
     return rows, preview
+
+
+def _scene_rng(seed: int, name: str, instance: int, pose: str, rot: float) -> np.random.Generator:
+    """The stream a recording's scene is drawn from (a pure function of its identity; the clean stream is another)."""
+    return np.random.default_rng([int(seed), 7, CLASSES.index(name), int(instance), int(pose == "back"),
+                                  int(round(rot * 1000)) + 10**6])
+
+
+def _window_truth(events: np.ndarray, on_target: np.ndarray) -> dict[str, Any]:
+    """Per 2000-event window: the share of its events on the target and the target's box (2–98 % of its events,
+    inclusive sensor pixels x0, y0, x1, y1; None when the window holds fewer than 20 target events)."""
+    shares, boxes = [], []
+    for k in range(len(events) // WINDOW_EVENTS):
+        sl = slice(k * WINDOW_EVENTS, (k + 1) * WINDOW_EVENTS)
+        w, on = events[sl], on_target[sl]
+        shares.append(round(float(on.mean()), 4))
+        if on.sum() >= 20:
+            x, y = w["x"][on], w["y"][on]
+            boxes.append([int(np.percentile(x, 2)), int(np.percentile(y, 2)), int(np.percentile(x, 98)),
+                          int(np.percentile(y, 98))])
+        else:
+            boxes.append(None)
+    return {"target_share": shares, "target_box": boxes}
 
 
 def build_benchmark(
@@ -114,6 +170,8 @@ def build_benchmark(
     motion: MotionConfig | None = None,
     progress: bool = True,
     scheduler: str = "processes",
+    scene: str = "clean",
+    clutter: ClutterConfig | None = None,
 ) -> list[dict[str, Any]]:
     """Simulate the benchmark into ``out_dir`` and write its manifest; return the manifest rows.
 
@@ -143,6 +201,13 @@ def build_benchmark(
         Sensor and motion parameters (defaults: :class:`SensorConfig`, :class:`MotionConfig`).
     progress : bool
         Show a tqdm progress bar on stderr.
+    scene : {"clean", "cluttered", "mixed"}
+        ``"clean"``: the object alone on white (the paper's view; the default, unchanged by this option).
+        ``"cluttered"``: every recording a scene (:mod:`dvsgrasp.simulate._clutter`: other objects, the table's
+        edge and texture, a hand, the distance); ``"mixed"``: each recording one or the other, half and half.
+        A scene's manifest row gains ``scene``: what it holds, and per window ``target_share`` and ``target_box``.
+    clutter : ClutterConfig, optional
+        How cluttered the scenes are (default :class:`ClutterConfig`).
 
     Raises
     ------
@@ -151,6 +216,9 @@ def build_benchmark(
     """
     sensor = sensor or SensorConfig()
     motion = motion or MotionConfig()
+    if scene not in SCENES:
+        raise ValueError(f"scene must be one of {SCENES}, got {scene!r}")
+    clutter = clutter or ClutterConfig()
     classes = list(CLASSES if not classes else classes)
     for c in classes:
         if c not in CLASSES:
@@ -169,7 +237,7 @@ def build_benchmark(
 
     min_events = min_windows * WINDOW_EVENTS
     tasks = [
-        (str(out), c, i, pose, rots, int(seed), sensor, motion, min_events, preview_rot)
+        (str(out), c, i, pose, rots, int(seed), sensor, motion, min_events, preview_rot, scene, clutter)
         for c in classes for i in range(instances) for pose in POSES
     ]  # fmt: skip
     workers = max(1, min(workers or os.cpu_count() or 1, len(tasks)))
@@ -214,6 +282,7 @@ def build_benchmark(
         "workers": workers,
         "sensor": asdict(sensor),
         "motion": asdict(motion),
+        **({"scene": scene, "clutter": asdict(clutter)} if scene != "clean" else {}),
     }
     with open(out / "benchmark.json", "w") as f:
         json.dump(info, f, indent=2)

@@ -603,12 +603,22 @@ class ObjectTexture:
     oversample : int
         Texture pixels per sensor pixel.
     extent : (x_min, x_max, y_min, y_max)
-        The object's extent in object coordinates (sensor px), used to bound the pixels that can change.
+        The object's extent in object coordinates (sensor px), used to place it in the view.
+    draw_extent : (x_min, x_max, y_min, y_max) or None
+        For a scene (:func:`~dvsgrasp.simulate._clutter.compose_scene`): the extent of all that is drawn, which
+        bounds the pixels that can change; None: the object's ``extent``.
     """
 
     image: np.ndarray
     oversample: int
     extent: tuple[float, float, float, float]
+    draw_extent: tuple[float, float, float, float] | None = None
+
+    @property
+    def drawn(self) -> tuple[float, float, float, float]:
+        """The extent of everything drawn (a scene's whole canvas; an object's own extent otherwise): the pixels
+        the motion can change lie within it."""
+        return self.draw_extent if self.draw_extent is not None else self.extent
 
     @property
     def center(self) -> tuple[float, float]:

@@ -124,8 +124,8 @@ class _Trajectory:
 
 
 def _bbox(texture: ObjectTexture, cx: np.ndarray, cy: np.ndarray, theta: np.ndarray, scale: np.ndarray) -> np.ndarray:
-    """Sensor-pixel bounding box (x0, x1, y0, y1) of the object over the given poses."""
-    x0, x1, y0, y1 = texture.extent
+    """Sensor-pixel bounding box (x0, x1, y0, y1) of what is drawn over the given poses."""
+    x0, x1, y0, y1 = texture.drawn
     corners = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
     a = np.deg2rad(theta)[:, None]
     c, s = np.cos(a), np.sin(a)
@@ -177,6 +177,7 @@ def simulate_recording(
     motion: MotionConfig | None = None,
     texture: ObjectTexture | None = None,
     track_pixels: bool = True,
+    target_mask: np.ndarray | None = None,
 ) -> Recording:
     """Simulate one recording: an object instance in a pose, the wrist at ``rotation_deg``.
 
@@ -205,6 +206,9 @@ def simulate_recording(
     track_pixels : bool
         Simulate only the pixels the motion can change (default). False runs every pixel in every
         frame: several times slower, for checking that the shortcut changes nothing that matters.
+    target_mask : ndarray of bool, optional
+        For a scene: the texture's pixels where the target is visible. Then ``meta["target_events"]`` says, per
+        event, whether it lies on the target (within one sensor pixel of it) when it fired.
 
     Returns
     -------
@@ -246,7 +250,7 @@ def simulate_recording(
     mark = np.zeros(W * H, bool)
     all_pix = np.arange(W * H)
     frame_index = 1
-    x0, x1, y0, y1 = texture.extent
+    x0, x1, y0, y1 = texture.drawn
     corners = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
     while frame_index <= max_frames:
         idx = np.arange(frame_index, min(frame_index + chunk, max_frames + 1))
@@ -295,6 +299,9 @@ def simulate_recording(
         if dvs.n_signal >= min_events:
             break
     events = dvs.finish()
+    extra: dict[str, Any] = {}
+    if target_mask is not None:
+        extra["target_events"] = _on_target(texture, target_mask, traj, events)
     meta: dict[str, Any] = {
         "simulator": "dvsgrasp.simulate",
         "class": name,
@@ -305,5 +312,24 @@ def simulate_recording(
         "seed": int(seed),
         "duration_us": int(t_us),
         "n_signal": int(dvs.n_signal),
+        **extra,
     }
     return Recording(events, W, H, format="sim", meta=meta)
+
+
+def _on_target(texture: ObjectTexture, target_mask: np.ndarray, traj: _Trajectory, events: np.ndarray) -> np.ndarray:
+    """Per event: does its pixel centre lie on the target (grown by one sensor pixel) at its time?"""
+    grown = ndimage.binary_dilation(target_mask, iterations=max(1, texture.oversample))
+    cx, cy, th, sc = traj.at(events["t"].astype(np.float64) * 1e-6)
+    px = events["x"].astype(np.float64) + 0.5
+    py = events["y"].astype(np.float64) + 0.5
+    a = np.deg2rad(th)
+    k = texture.oversample / sc
+    cr, cc = texture.center
+    # the inverse of the pose, as _sample does it: object coordinates, then the texture's row and column
+    row = cr + k * (-np.sin(a) * (px - cx) + np.cos(a) * (py - cy))
+    col = cc + k * (np.cos(a) * (px - cx) + np.sin(a) * (py - cy))
+    n = grown.shape[0]
+    r = np.clip(np.rint(row).astype(np.intp), 0, n - 1)
+    c = np.clip(np.rint(col).astype(np.intp), 0, n - 1)
+    return grown[r, c]
