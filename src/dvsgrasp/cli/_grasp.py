@@ -65,11 +65,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("dataset_dir", type=Path, metavar="DATASET_DIR", help="benchmark directory with manifest.jsonl")
     p.add_argument("--out", type=Path, required=True, metavar="MODEL_DIR", help="model directory to write")
     p.add_argument("--seed", type=int, default=0, help="training seed (default 0); ensemble member k uses seed + k")
+    from ..grasp._dataset import ORIENTATIONS
+
     p.add_argument(
         "--orientation",
-        choices=("prst", "pca", "truth"),
+        choices=ORIENTATIONS,
         default="prst",
-        help="back-rotation angle of each window: PRST+NDIST estimate (default, the paper's), PCA, or ground truth",
+        help="back-rotation angle of each window: an orientation method (default prst: PRST+NDIST, as the paper "
+             "trains on its own estimates) or the ground truth (truth)",
     )
     p.add_argument(
         "--protocol",
