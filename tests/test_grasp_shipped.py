@@ -82,3 +82,13 @@ def test_evaluate_real_scores_the_heads_on_the_labelled_short_pen(real_dir, tmp_
     assert f["command"]["verdict"] == "right" and f["command"]["grasp"] == "pinch"
     page = (tmp_path / "index.html").read_text()
     assert "Real recordings" in page and "real.json" in page
+
+
+def test_the_classifiers_are_a_registry_and_an_unknown_one_is_refused():
+    from dvsgrasp.grasp import CLASSIFIERS, load_model
+
+    assert set(CLASSIFIERS) == {"cnn", "knn"}
+    for name in CLASSIFIERS:
+        assert load_model(classifier=name).predict(np.zeros((1, 64, 64), np.float32)).shape == (1, 3)
+    with pytest.raises(ValueError, match="classifier must be one of"):
+        load_model(classifier="svm")

@@ -321,3 +321,17 @@ def test_aedat4_truncated_and_bad_header(real_dir, tmp_path):
     path.write_bytes(data[:20])
     with pytest.raises(CorruptDataError, match="header claims"):
         dvsgrasp.read_events(path)
+
+
+def test_every_format_is_one_registry_entry_and_the_lists_come_from_it():
+    from dvsgrasp.io import FORMATS, REGISTRY, WRITABLE_FORMATS, FileFormat, register_format
+    from dvsgrasp.io._detect import EXTENSIONS, sniff
+
+    assert FORMATS == tuple(REGISTRY) and set(WRITABLE_FORMATS) == {n for n, f in REGISTRY.items() if f.writable}
+    for name, f in REGISTRY.items():
+        for m in f.magic:
+            assert sniff(m + b"\0" * 16) == name
+        for ext in f.extensions:
+            assert EXTENSIONS[ext] == name
+    with pytest.raises(ValueError, match="registered already"):
+        register_format(FileFormat("npy", "_npy", "again"))

@@ -32,7 +32,9 @@ def _add_out_and_real(p: argparse.ArgumentParser, default_out: str) -> None:
 
 
 def _add_model_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--classifier", choices=("cnn", "knn"), default="cnn", help="grasp classifier")
+    from ..grasp import CLASSIFIERS
+
+    p.add_argument("--classifier", choices=tuple(CLASSIFIERS), default="cnn", help="grasp classifier")
     p.add_argument("--model", metavar="MODEL_DIR", help="model directory (default: the shipped model)")
 
 

@@ -28,7 +28,7 @@ from ._metrics import (
     per_head_accuracy,
     per_head_balanced_accuracy,
 )
-from ._onnx import OnnxGraspModel, default_model_dir, load_model, read_metadata
+from ._onnx import CLASSIFIERS, OnnxGraspModel, default_model_dir, load_model, read_metadata
 from ._taxonomy import (
     CLASSES,
     GRASPS,
@@ -63,6 +63,7 @@ __all__ = [
     "OnnxGraspModel",
     "KnnGraspModel",
     "load_model",
+    "CLASSIFIERS",
     "read_metadata",
     "default_model_dir",
     "paper_rule_accuracy",

@@ -13,7 +13,7 @@ from __future__ import annotations
 import json
 from importlib import resources
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 import numpy as np
 
@@ -22,7 +22,7 @@ from ._base import GraspModel, as_input_batch
 from ._knn import KnnGraspModel
 from ._taxonomy import GRASPS
 
-__all__ = ["OnnxGraspModel", "load_model", "default_model_dir", "read_metadata", "MODEL_FORMAT"]
+__all__ = ["OnnxGraspModel", "load_model", "default_model_dir", "read_metadata", "MODEL_FORMAT", "CLASSIFIERS"]
 
 #: The ``format`` value every metadata.json carries.
 MODEL_FORMAT = "dvsgrasp-grasp-model/1"
@@ -128,6 +128,21 @@ def _load_knn(model_dir: Path, meta: Mapping[str, Any], k: int | None) -> KnnGra
         raise ModelError(f"{path}: inconsistent k-NN reference set ({exc})") from None
 
 
+def _load_cnn(model_dir: Path, meta: Mapping[str, Any], k: int | None, threads: int) -> GraspModel:
+    onnx_path = model_dir / meta.get("files", {}).get("onnx", "model.onnx")
+    if not onnx_path.is_file():
+        raise ModelError(f"{onnx_path}: missing (export it with `dvsgrasp export {model_dir} --onnx {onnx_path}`)")
+    return OnnxGraspModel(onnx_path, meta, threads=threads)
+
+
+#: The grasp classifiers a model directory can serve: name -> loader ``(model_dir, metadata, k, threads)``. The CLI's
+#: ``--classifier`` choices come from here; adding a classifier is one loader and one entry.
+CLASSIFIERS: dict[str, Callable[[Path, Mapping[str, Any], "int | None", int], GraspModel]] = {
+    "cnn": _load_cnn,
+    "knn": lambda model_dir, meta, k, threads: _load_knn(model_dir, meta, k),
+}
+
+
 def load_model(path: str | Path | None = None, classifier: str = "cnn", k: int | None = None, threads: int = 1) -> GraspModel:
     """Load a grasp model directory (``None``: the default model shipped with the package).
 
@@ -136,8 +151,8 @@ def load_model(path: str | Path | None = None, classifier: str = "cnn", k: int |
     path : str, Path or None
         A directory written by ``dvsgrasp train``.
     classifier : {"cnn", "knn"}
-        The three CNNs (through onnxruntime, no torch needed) or the k-NN baseline on the directory's
-        reference windows.
+        A name in :data:`CLASSIFIERS`: the three CNNs (through onnxruntime, no torch needed) or the k-NN baseline
+        on the directory's reference windows.
     k : int, optional
         Neighbours for ``classifier="knn"`` (default: the metadata's, 2).
     threads : int
@@ -153,15 +168,10 @@ def load_model(path: str | Path | None = None, classifier: str = "cnn", k: int |
     ModelError
         The directory is missing, unreadable or inconsistent (one-line message naming the file).
     ValueError
-        ``classifier`` is not "cnn" or "knn".
+        ``classifier`` is not in :data:`CLASSIFIERS`.
     """
+    loader = CLASSIFIERS.get(classifier)
+    if loader is None:
+        raise ValueError(f"classifier must be one of {tuple(CLASSIFIERS)}, got {classifier!r}")
     model_dir = default_model_dir() if path is None else Path(path)
-    meta = read_metadata(model_dir)
-    if classifier == "knn":
-        return _load_knn(model_dir, meta, k)
-    if classifier != "cnn":
-        raise ValueError(f"classifier must be 'cnn' or 'knn', got {classifier!r}")
-    onnx_path = model_dir / meta.get("files", {}).get("onnx", "model.onnx")
-    if not onnx_path.is_file():
-        raise ModelError(f"{onnx_path}: missing (export it with `dvsgrasp export {model_dir} --onnx {onnx_path}`)")
-    return OnnxGraspModel(onnx_path, meta, threads=threads)
+    return loader(model_dir, read_metadata(model_dir), k, threads)

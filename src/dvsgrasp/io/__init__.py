@@ -17,7 +17,9 @@ npy        numpy ``.npy``: structured, or bare (4, N) / (N, 4) + layout  ours
 hdf5       HDF5 with datasets t, x, y, p                               ``h5py`` (also written)
 =========  ==========================================================  ==========================
 
-Files are recognised by their magic bytes first, then their extension (:func:`detect_format`).
+Files are recognised by their magic bytes first, then their extension (:func:`detect_format`). Each format is one
+entry of :data:`REGISTRY` (:class:`FileFormat`: name, reading module, magic bytes, extensions, whether writable);
+detection, reading, writing and the CLI's ``--format`` choices all come from it.
 Large files stream: :func:`iter_chunks` and :func:`iter_windows` never hold more than one chunk.
 See ``docs/io.md`` for what each reader was checked against.
 """
@@ -35,9 +37,13 @@ from ..errors import FormatError
 from ..events import Recording, as_events
 from ._common import slice_chunks
 from ._detect import FORMATS, detect_format
+from ._formats import REGISTRY, FileFormat, register_format
 
 __all__ = [
     "FORMATS",
+    "REGISTRY",
+    "FileFormat",
+    "register_format",
     "WRITABLE_FORMATS",
     "detect_format",
     "read_events",
@@ -47,32 +53,12 @@ __all__ = [
 ]
 
 # format name -> private module holding read(path) [, iter_chunks(path, n)] [, write(path, rec)]
-_MODULES = {
-    "aedat2": "_aedat2",
-    "aedat3": "_aedat3",
-    "aedat4": "_aedat4",
-    "evt2": "_prophesee",
-    "evt3": "_prophesee",
-    "dat": "_prophesee",
-    "bin": "_bin",
-    "es": "_es",
-    "csv": "_text",
-    "npz": "_npz",
-    "npy": "_npy",
-    "hdf5": "_hdf5",
-}
+_MODULES = {f.name: f.module for f in REGISTRY.values()}
 
 #: Formats :func:`write_events` can write.
-WRITABLE_FORMATS = ("aedat2", "csv", "npz", "hdf5")
+WRITABLE_FORMATS = tuple(f.name for f in REGISTRY.values() if f.writable)
 
-_WRITE_EXTENSIONS = {
-    ".aedat": "aedat2",
-    ".csv": "csv",
-    ".txt": "csv",
-    ".npz": "npz",
-    ".h5": "hdf5",
-    ".hdf5": "hdf5",
-}
+_WRITE_EXTENSIONS = {ext: f.name for f in REGISTRY.values() for ext in f.write_extensions}
 
 
 def _module(fmt: str) -> Any:

@@ -6,27 +6,16 @@ import os
 
 from ..errors import FormatError
 from ._common import read_prefix
+from ._formats import REGISTRY
 
 __all__ = ["FORMATS", "EXTENSIONS", "detect_format", "sniff"]
 
-#: Every format name :func:`dvsgrasp.read_events` understands.
-FORMATS = ("aedat2", "aedat3", "aedat4", "evt2", "evt3", "dat", "bin", "es", "csv", "npz", "npy", "hdf5")
+#: Every format name :func:`dvsgrasp.read_events` understands (the registry's, in its order).
+FORMATS = tuple(REGISTRY)
 
-EXTENSIONS = {
-    ".aedat4": "aedat4",
-    ".raw": None,  # EVT 2 or EVT 3: the header says which
-    ".dat": "dat",
-    ".bin": "bin",
-    ".es": "es",
-    ".csv": "csv",
-    ".txt": "csv",
-    ".dvs": "csv",  # eDVS128 text matrix: x y p t
-    ".npz": "npz",
-    ".npy": "npy",
-    ".h5": "hdf5",
-    ".hdf5": "hdf5",
-    ".hdf": "hdf5",
-}
+#: Extension -> format, for files whose first bytes announce none (``.raw``: EVT 2 or EVT 3, the header says which).
+EXTENSIONS: dict[str, str | None] = {ext: f.name for f in REGISTRY.values() for ext in f.extensions}
+EXTENSIONS[".raw"] = None
 
 
 def _prophesee_header(head: bytes) -> str | None:
@@ -51,20 +40,9 @@ def _prophesee_header(head: bytes) -> str | None:
 
 def sniff(head: bytes, path: str = "") -> str | None:
     """The format the first bytes of a file announce, or ``None`` when they announce none."""
-    if head.startswith(b"#!AER-DAT2") or head.startswith(b"#!AER-DAT1"):
-        return "aedat2"  # AEDAT 1.0 (6-byte records) is read by the same module
-    if head.startswith(b"#!AER-DAT3"):
-        return "aedat3"
-    if head.startswith(b"#!AER-DAT4"):
-        return "aedat4"
-    if head.startswith(b"Event Stream"):
-        return "es"
-    if head.startswith(b"\x89HDF\r\n\x1a\n"):
-        return "hdf5"
-    if head.startswith(b"PK\x03\x04") or head.startswith(b"PK\x05\x06"):
-        return "npz"
-    if head.startswith(b"\x93NUMPY"):
-        return "npy"
+    for f in REGISTRY.values():
+        if any(head.startswith(m) for m in f.magic):
+            return f.name
     if head.startswith(b"%"):
         found = _prophesee_header(head)
         if found:
