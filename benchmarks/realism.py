@@ -1,22 +1,25 @@
-"""Compare simulated DVS128 recordings with the real DVS128 pen recordings (docs/realism.md).
+"""Compare simulated DVS128 recordings with the real recordings (docs/realism.md).
 
-    python benchmarks/realism.py [--real DIR] [--figure docs/figures/realism_frames.png] [--seed 0]
+    python benchmarks/realism.py [--real DIR] [--figure docs/figures/realism_frames.png] [--seed 0] [--scenes]
 
 Prints a Markdown table of per-window measures (10th percentile / median / 90th percentile over
-2000-event windows; see dvsgrasp.simulate._realism) for the two real recordings and for a sample
-of simulated recordings, and saves a side-by-side figure of real and simulated windows.
+2000-event windows; see dvsgrasp.simulate._realism) for every real DVS128 recording (the two pens and the five
+BioLab objects), the two DAVIS240C hand recordings, and a sample of simulated recordings (clean; with
+``--scenes`` also cluttered scenes), and saves a side-by-side figure of real and simulated windows. ``--real``
+defaults to ``DVSGRASP_REAL_DATA`` or ``../shared/data/real``.
 """
 
 from __future__ import annotations
 
 import argparse
-import os
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from dvsgrasp import read_events
-from dvsgrasp.simulate import CLASSES, render_object, simulate_recording
+from dvsgrasp._defaults import default_real_dir
+from dvsgrasp.simulate import CLASSES, ClutterConfig, MotionConfig, compose_scene, render_object, simulate_recording
 from dvsgrasp.simulate._realism import window_stats
 
 MEASURES = [
@@ -27,7 +30,20 @@ MEASURES = [
     ("edge_thickness_px", "edge thickness (px, active px / skeleton px)", 1.0),
     ("events_per_pixel", "events per active pixel", 1.0),
 ]
-REAL_FILES = ["DVS128-2017-03-21-short.aedat", "DVS128-2017-03-21T16-00-20-0700-0.aedat"]
+_HAND = {"columns": "xytp", "y_down": True, "sensor_size": (240, 180)}
+#: (path in the real-data folder, short name, read options). The pens' windows longer than MOTION_MS are left out
+#: (the pen lay still); the BioLab objects are turned slowly by hand, so every window of theirs counts.
+REAL_FILES = [
+    ("colleenpamchen_jAER/DVS128-2017-03-21-short.aedat", "pen, short", {"moving_only": True}),
+    ("colleenpamchen_jAER/DVS128-2017-03-21T16-00-20-0700-0.aedat", "pen, long", {"moving_only": True}),
+    ("biolab_DVS128/Lapiseira_mechanical_pencil.aedat", "pencil", {}),
+    ("biolab_DVS128/Tesoura_scissors.aedat", "scissors", {}),
+    ("biolab_DVS128/Caneca_mug.aedat", "mug", {}),
+    ("biolab_DVS128/Celular_phone.aedat", "phone", {}),
+    ("biolab_DVS128/Mouse_computer_mouse.aedat", "mouse", {}),
+    ("davis240c_hands/screw_example_events.npy", "DAVIS240C hand, screwdriver", _HAND),
+    ("davis240c_hands/pick_example_events.npy", "DAVIS240C hand, pick", _HAND),
+]
 # windows of DVS128-2017-03-21-short.aedat shown in the figure: the pen in view, at different angles
 REAL_WINDOWS = (11, 19, 25, 36, 50, 58)
 MOTION_MS = 100.0  # real windows longer than this hold (almost) no motion: the pen was still
@@ -46,20 +62,25 @@ def _pcts(a: np.ndarray, scale: float) -> str:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    default_real = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "real" / "colleenpamchen_jAER"
-    ap.add_argument("--real", default=os.environ.get("DVSGRASP_REAL_PEN", str(default_real)))
+    ap.add_argument("--real", default=str(default_real_dir()))
     ap.add_argument("--figure", default=None)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--scenes", action="store_true", help="also a sample of cluttered scenes")
     args = ap.parse_args()
 
     columns: dict[str, dict[str, np.ndarray]] = {}
     real_recs = []
-    for name in REAL_FILES:
-        rec = read_events(Path(args.real) / name)
+    for path, short, opts in REAL_FILES:
+        opts = dict(opts)
+        moving_only = opts.pop("moving_only", False)
+        rec = read_events(Path(args.real) / path, **opts)
         real_recs.append(rec)
         st = window_stats(rec)
-        moving = st["duration_ms"] <= MOTION_MS
-        columns[f"real {name[:24]}… (moving windows, {moving.sum()}/{len(moving)})"] = {k: v[moving] for k, v in st.items()}
+        if moving_only:
+            moving = st["duration_ms"] <= MOTION_MS
+            columns[f"real {short} ({moving.sum()}/{len(moving)} moving windows)"] = {k: v[moving] for k, v in st.items()}
+        else:
+            columns[f"real {short} ({len(st['duration_ms'])} windows)"] = st
 
     sims, pen_stats, all_stats = [], [], []
     rots = (-60.0, -15.0, 30.0, 75.0)
@@ -77,6 +98,16 @@ def main() -> None:
                         sims.append((c, rec))
     columns[f"simulated pen ({len(pen_stats)} recordings)"] = _cat(pen_stats)
     columns[f"simulated, all 20 classes ({len(all_stats)} recordings)"] = _cat(all_stats)
+    if args.scenes:
+        scene_stats = []
+        for k, c in enumerate(CLASSES):
+            for r in rots:
+                rng = np.random.default_rng([args.seed, 11, k, int(r) + 90])
+                tex, target, contents = compose_scene(c, 0, "front", args.seed, rng, ClutterConfig())
+                m = MotionConfig()
+                m = replace(m, scale_range=(m.scale_range[0] * contents["scale"], m.scale_range[1] * contents["scale"]))
+                scene_stats.append(window_stats(simulate_recording(c, 0, "front", r, args.seed, motion=m, texture=tex)))
+        columns[f"simulated scenes, cluttered ({len(scene_stats)} recordings)"] = _cat(scene_stats)
 
     names = list(columns)
     print("| measure (p10 / **median** / p90 over windows) | " + " | ".join(names) + " |")
