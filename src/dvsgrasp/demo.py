@@ -184,7 +184,7 @@ def run_demo(
     echo: Callable[[str], None] = print,
 ) -> tuple[list[DemoFile], Path]:
     """Run the demo; return the files with their decisions and the report's path."""
-    from .cli._run import run_file
+    from .pipeline import run_file
     from .grasp import load_model
     from .hand import SimulatedHand
     from .io import read_events

@@ -13,10 +13,6 @@ import numpy as np
 from ..errors import DvsGraspError
 from ._types import add_layout_args, layout_kwargs, positive_float, positive_int
 
-SUMMARY_KEYS = ("format", "width", "height", "n_events", "t_first_us", "t_last_us",
-                "x_min", "x_max", "y_min", "y_max", "n_on")
-
-
 def register(sub: Any) -> None:
     from ..io import FORMATS
 
@@ -42,45 +38,9 @@ def register(sub: Any) -> None:
     s.set_defaults(func=cmd_show)
 
 
-def summarize_file(path: str, format: str | None = None, **layout: Any) -> dict[str, Any]:
-    """The :func:`dvsgrasp.summarize` keys for a whole file, computed chunk by chunk (``layout``: the read options
-    of a bare ``.npy`` array)."""
-    from ..io import iter_chunks, read_events
-
-    out: dict[str, Any] = {k: None for k in SUMMARY_KEYS}
-    n = n_on = 0
-    first = None
-    for rec in iter_chunks(path, 1 << 20, format, **layout):
-        s = rec.summary()
-        if first is None:
-            first = rec
-            out.update({"format": rec.format, "width": rec.width, "height": rec.height,
-                        "t_first_us": s["t_first_us"]})
-            for k in ("x_min", "x_max", "y_min", "y_max"):
-                out[k] = s[k]
-        else:
-            out["x_min"], out["y_min"] = min(out["x_min"], s["x_min"]), min(out["y_min"], s["y_min"])
-            out["x_max"], out["y_max"] = max(out["x_max"], s["x_max"]), max(out["y_max"], s["y_max"])
-        out["t_last_us"] = s["t_last_us"]
-        n += s["n_events"]
-        n_on += s["n_on"]
-    if first is None:  # no events: the header still says what the file is
-        rec = read_events(path, format, **layout)
-        out.update({"format": rec.format, "width": rec.width, "height": rec.height})
-        meta = rec.meta
-    else:
-        meta = first.meta
-    out["n_events"] = n
-    out["n_on"] = n_on
-    out["path"] = path
-    out["duration_us"] = (out["t_last_us"] - out["t_first_us"]) if n else None
-    for key in ("chip", "plugin_name", "source", "sensor_size_from", "camera"):
-        if key in meta:
-            out[key] = meta[key]
-    return out
-
-
 def cmd_info(args: argparse.Namespace) -> int:
+    from ..io import summarize_file
+
     info = summarize_file(args.file, args.format, **layout_kwargs(args))
     if args.json:
         print(json.dumps(info))

@@ -62,22 +62,6 @@ def _print_window(file: str, w: Any, as_json: bool) -> None:
           f"grasp {w.grasp or '-':6s}  {scores}", flush=True)
 
 
-#: FILE arguments that name a live source instead of a file (see dvsgrasp.camera.open_source); ``dv:PATH``
-#: plays an AEDAT 4 recording through that same live code path.
-LIVE_PREFIXES = ("camera:", "tcp://", "dv:")  # and ``camera`` alone; ``camera_bar.aedat`` is a file
-
-
-def _chunks(path: str, layout: dict[str, Any] | None = None) -> Any:
-    """The event chunks of a file, or of a live dv-processing source."""
-    if path == "camera" or path.startswith(LIVE_PREFIXES):
-        from ..camera import iter_source, open_source
-
-        return iter_source(open_source(path[3:] if path.startswith("dv:") else path))
-    from ..io import iter_chunks
-
-    return iter_chunks(path, **(layout or {}))
-
-
 def _print_command(file: str, d: Any, as_json: bool) -> None:
     if as_json:
         print(json.dumps({"file": file, "command": d.to_json()}), flush=True)
@@ -86,37 +70,9 @@ def _print_command(file: str, d: Any, as_json: bool) -> None:
               f"{d.windows[0]}-{d.windows[-1]})", flush=True)
 
 
-def run_file(path: str, model: Any, config: Any, hand: Any = None, realtime: bool = False,
-             on_window: Any = None, on_command: Any = None, layout: dict[str, Any] | None = None) -> tuple[Any, Any]:
-    """Run the pipeline over one file or live source; return (final Decision, stats).
-
-    ``on_window(w)`` sees every window, ``on_command(d)`` every command the moment it issues. ``layout``: the read
-    options of a bare ``.npy`` array.
-    """
-    from ..io import read_events
-    from ..pipeline import Pipeline, paced
-
-    chunks = _chunks(path, layout)
-    first = next(chunks, None)
-    if first is None:  # a valid file without events (a header only): no window, no command
-        first = read_events(path, **(layout or {}))
-    pipe = Pipeline(first.sensor_size, config=config, model=model, hand=hand)
-
-    def all_chunks():
-        yield first
-        yield from chunks
-
-    source = paced(all_chunks()) if realtime else all_chunks()
-    for w in pipe.run(source):
-        if on_window is not None:
-            on_window(w)
-        if on_command is not None and pipe.commands and pipe.commands[-1].windows[-1] == w.window:
-            on_command(pipe.commands[-1])
-    return pipe.finish(), pipe.stats
-
-
 def cmd_run(args: argparse.Namespace) -> int:
     from ..hand import SimulatedHand, UdpHand
+    from ..pipeline import run_file
 
     model = _classifier(args.classifier, args.model)
     config = _config(args)

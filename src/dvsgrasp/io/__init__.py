@@ -50,6 +50,7 @@ __all__ = [
     "iter_chunks",
     "iter_windows",
     "write_events",
+    "summarize_file",
 ]
 
 # format name -> private module holding read(path) [, iter_chunks(path, n)] [, write(path, rec)]
@@ -259,3 +260,44 @@ def write_events(path: "str | os.PathLike[str]", recording: Any, format: str | N
         if fmt not in WRITABLE_FORMATS:
             raise FormatError(f"{path}: cannot write format {format!r}; writable: {', '.join(WRITABLE_FORMATS)}")
     _module(fmt).write(path, rec)
+
+
+#: The keys of :func:`summarize_file` (those of :meth:`Recording.summary` a whole file can give).
+SUMMARY_KEYS = ("format", "width", "height", "n_events", "t_first_us", "t_last_us",
+                "x_min", "x_max", "y_min", "y_max", "n_on")
+
+
+def summarize_file(path: str, format: str | None = None, **layout: Any) -> dict[str, Any]:
+    """The :func:`dvsgrasp.summarize` keys for a whole file, computed chunk by chunk (``layout``: the read options
+    of a bare ``.npy`` array)."""
+    out: dict[str, Any] = {k: None for k in SUMMARY_KEYS}
+    n = n_on = 0
+    first = None
+    for rec in iter_chunks(path, 1 << 20, format, **layout):
+        s = rec.summary()
+        if first is None:
+            first = rec
+            out.update({"format": rec.format, "width": rec.width, "height": rec.height,
+                        "t_first_us": s["t_first_us"]})
+            for k in ("x_min", "x_max", "y_min", "y_max"):
+                out[k] = s[k]
+        else:
+            out["x_min"], out["y_min"] = min(out["x_min"], s["x_min"]), min(out["y_min"], s["y_min"])
+            out["x_max"], out["y_max"] = max(out["x_max"], s["x_max"]), max(out["y_max"], s["y_max"])
+        out["t_last_us"] = s["t_last_us"]
+        n += s["n_events"]
+        n_on += s["n_on"]
+    if first is None:  # no events: the header still says what the file is
+        rec = read_events(path, format, **layout)
+        out.update({"format": rec.format, "width": rec.width, "height": rec.height})
+        meta = rec.meta
+    else:
+        meta = first.meta
+    out["n_events"] = n
+    out["n_on"] = n_on
+    out["path"] = path
+    out["duration_us"] = (out["t_last_us"] - out["t_first_us"]) if n else None
+    for key in ("chip", "plugin_name", "source", "sensor_size_from", "camera"):
+        if key in meta:
+            out[key] = meta[key]
+    return out

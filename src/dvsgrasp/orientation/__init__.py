@@ -68,6 +68,7 @@ __all__ = [
     "DEFAULT_NOISE_FILTER",
     "DEFAULT_MIN_SYMMETRY",
     "ELONGATED",
+    "orient_file",
 ]
 
 
@@ -468,3 +469,5 @@ register_method("combined", _combined, "combined (ours)",
 register_method("prst", _prst, "PRST+NDIST (ours)", "PRST+NDIST with our additions (docs/orientation.md)")
 register_method("paper", _paper, "PRST+NDIST (paper)", "PRST+NDIST as the paper writes it")
 register_method("pca", _pca, "PCA", "the first principal axis of the ROI's events (the paper's baseline)")
+
+from ._file import orient_file  # noqa: E402  (it calls estimate_orientation, defined above)
