@@ -38,3 +38,23 @@ def test_sweep_counts_wrong_grasp_and_wrong_angle_and_the_choice_is_cautious():
     assert by[(0.95, 3, "seen")]["issued"] == 1  # the can's mean power score stays below 0.95
     chosen = choose_default(res, "seen", max_wrong=0.0)
     assert (chosen["min_confidence"], chosen["min_windows"]) == (0.7, 3)
+
+
+def test_the_trade_off_is_also_chosen_on_a_validation_split_and_reported_on_the_rest(tmp_path):
+    import json
+
+    from dvsgrasp.evaluate import evaluate_decisions
+    from dvsgrasp.evaluate._decisions import GRID, SEEN_TEST, VALIDATION
+    from dvsgrasp.simulate import build_benchmark
+
+    data = tmp_path / "bench"
+    build_benchmark(data, seed=2, classes=["pen", "bottle", "fork"], instances=2, rotation_step=90.0, workers=1,
+                    progress=False)
+    res = evaluate_decisions(data, tmp_path, progress=False)
+    v = res["validation"]
+    assert set(v["at_chosen"]) == {VALIDATION, SEEN_TEST, "unseen"} and set(v["chosen"]) == set(GRID)
+    # front and back of the held-out seen instance add up to the seen split
+    assert v["at_defaults"][VALIDATION]["approaches"] + v["at_defaults"][SEEN_TEST]["approaches"] == \
+        res["at_defaults"]["seen"]["approaches"]
+    assert json.loads((tmp_path / "decisions.json").read_text())["validation"]["chosen"] == v["chosen"]
+    assert f"chosen on the validation split ({VALIDATION})" in (tmp_path / "decisions.md").read_text()

@@ -7,7 +7,9 @@ angle is more than 10° (mod 180°) from the ground-truth axis. The defaults of
 :class:`~dvsgrasp.pipeline.PipelineConfig` are chosen on the held-out *seen* instances (the rule: the most
 commands issued among the settings whose wrong-command rate is at most ``max_wrong``, the most
 cautious of those within 2 points of it); the *unseen* classes
-then show how that choice carries over to objects the model never saw.
+then show how that choice carries over to objects the model never saw. Because that choice is reported on the
+approaches it was made on, the same rule is also applied on a validation split — the seen held-out instance's
+front pose chooses, its back pose and the unseen classes report (``validation`` in ``decisions.json``).
 """
 
 from __future__ import annotations
@@ -25,6 +27,9 @@ import numpy as np
 __all__ = ["held_out_rows", "approach_windows", "sweep_fusion", "evaluate_decisions", "decisions_report_section"]
 
 TOLERANCE_DEG = 10.0
+#: The seen held-out approaches split in two, so that a threshold choice is reported on approaches it was not made on.
+VALIDATION = "seen, front pose (validation)"
+SEEN_TEST = "seen, back pose (test)"
 
 #: The threshold grid swept (every combination).
 GRID = {
@@ -144,6 +149,16 @@ def evaluate_decisions(dataset_dir: str | Path, report_dir: str | Path, model_di
           for s in sorted({r["split"] for r in rows})}
     chosen_all = {s: next(r for r in results if r["split"] == s and all(r[k] == v for k, v in setting.items()))
                   for s in at}
+    # A choice that is not reported on the approaches it was made on: the seen held-out instance's front pose
+    # chooses, its back pose and the unseen classes report.
+    vrows = [{**r, "split": VALIDATION if r["pose"] == "front" else SEEN_TEST} if r["split"] == "seen" else r
+             for r in rows]
+    vresults = sweep_fusion(windows, vrows, base)
+    v_setting = {k: choose_default(vresults, VALIDATION, max_wrong)[k] for k in GRID}
+    at_v = {s: next(r for r in vresults if r["split"] == s and all(r[k] == v for k, v in v_setting.items()))
+            for s in sorted({r["split"] for r in vrows})}
+    at_v_defaults = {s: next(r for r in vresults if r["split"] == s and all(r[k] == v for k, v in current.items()))
+                     for s in at_v}
     # the same windows and thresholds with each other decision rule (the fuser re-decides from the scores)
     from ..grasp import DECISION_RULES
 
@@ -163,6 +178,8 @@ def evaluate_decisions(dataset_dir: str | Path, report_dir: str | Path, model_di
              "|---|---|---:|---:|---:|---:|---:|---:|"]
     tables = [(f"defaults (PipelineConfig, grasp_rule={base.grasp_rule})", at), ("chosen on seen", chosen_all)]
     tables += [(f"defaults with grasp_rule={rule}", t) for rule, t in other.items()]
+    tables += [("defaults, split for validation", at_v_defaults),
+               (f"chosen on the validation split ({VALIDATION})", at_v)]
     for label, table in tables:
         for s, r in table.items():
             lines.append(f"| {label}: " + ", ".join(f"{k}={r[k]:g}" for k in GRID) + f" | {s} | {r['approaches']} | "
@@ -170,7 +187,9 @@ def evaluate_decisions(dataset_dir: str | Path, report_dir: str | Path, model_di
                          f"{r['wrong_angle']} | {r['time_to_command_ms']:.1f} |")
     (report / "decisions.md").write_text("\n".join(lines) + "\n")
     out = {"defaults": {k: v for k, v in asdict(base).items()}, "at_defaults": at, "chosen": setting,
-           "at_chosen": chosen_all, "at_defaults_other_rules": other, "max_wrong": max_wrong, "n_recordings": len(rows)}
+           "at_chosen": chosen_all, "at_defaults_other_rules": other, "max_wrong": max_wrong, "n_recordings": len(rows),
+           "validation": {"chosen": v_setting, "at_chosen": at_v, "at_defaults": at_v_defaults,
+                          "rule": f"chosen on {VALIDATION}, reported on {SEEN_TEST} and unseen"}}
     (report / "decisions.json").write_text(json.dumps(out, indent=1))
     _plot(results, current, setting, report / "decisions.png")
     return out
