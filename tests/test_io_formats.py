@@ -324,7 +324,8 @@ def test_aedat4_truncated_and_bad_header(real_dir, tmp_path):
 
 
 def test_every_format_is_one_registry_entry_and_the_lists_come_from_it():
-    from dvsgrasp.io import FORMATS, REGISTRY, WRITABLE_FORMATS, FileFormat, register_format
+    from dvsgrasp.io import FORMATS, REGISTRY, WRITABLE_FORMATS, FileFormat
+    from dvsgrasp.io._formats import register_format
     from dvsgrasp.io._detect import EXTENSIONS, sniff
 
     assert FORMATS == tuple(REGISTRY) and set(WRITABLE_FORMATS) == {n for n, f in REGISTRY.items() if f.writable}

@@ -130,7 +130,9 @@ def _stage_times(ws: BenchWindows, model: Any, repeat: int, reference: bool) -> 
     times = {
         "ba_filter": time_per_item(ba_t.mask, ws.raw, repeat),
         "select": time_per_item(lambda w: select_object(w, size), used, repeat),
-        "orientation": time_per_item(lambda w: estimate_orientation(w, size, noise_filter=None), objects, repeat),
+        # the object's events, selected once as the chain does (select=False: combined would select them again)
+        "orientation": time_per_item(lambda w: estimate_orientation(w, size, noise_filter=None, select=False), objects,
+                                     repeat),
         "grasp_input": time_per_item(lambda i: chain.grasp_input(objects[i], angles[i]), range(len(used)), repeat),
         "grasp_model": time_per_item(model.predict, inputs, repeat),
         "total": time_per_item(feed, ws.raw, repeat),
@@ -138,7 +140,7 @@ def _stage_times(ws: BenchWindows, model: Any, repeat: int, reference: bool) -> 
     for m in METHODS:  # the other estimators, for comparison (not in the pipeline)
         if m != DEFAULT_METHOD:
             times[f"orientation_{m}"] = time_per_item(
-                lambda w, m=m: estimate_orientation(w, size, method=m, noise_filter=None), objects, repeat)
+                lambda w, m=m: estimate_orientation(w, size, method=m, noise_filter=None, select=False), objects, repeat)
     if reference:
         last = np.full((size[1] + 2, size[0] + 2), np.iinfo(np.int64).min // 2, dtype=np.int64)
         sub = ws.raw[: max(3, len(ws.raw) // 4)]

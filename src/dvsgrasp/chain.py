@@ -5,8 +5,8 @@
     raw window → background-activity filter (memory across windows) → select_object (one object in view?)
                → estimate_orientation on the object's events → grasp_input of the object's events
 
-The pipeline, the grasp data set builder, ``evaluate`` and ``bench`` all call this object, so that a model is
-trained on exactly the inputs it meets at run time. The grasp heads and the fusion are not part of it: a data set
+The pipeline (and through it ``evaluate``'s decisions table and ``--real`` commands), the grasp data set builder
+and ``bench`` all call this object, so that a model is trained on exactly the inputs it meets at run time. The grasp heads and the fusion are not part of it: a data set
 needs the inputs alone, and the pipeline batches nothing.
 
 Why the object's events, not the window's: stray blobs, a second object and the part of a hand that is not joined
@@ -19,7 +19,7 @@ State lives only in the filter (:meth:`WindowChain.reset` forgets it); the stage
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Iterator, Mapping
 
 import numpy as np
@@ -129,6 +129,8 @@ class WindowChain:
             return WindowResult(used, sel, events, None, None)
         # combined would select the object again: it is selected already
         r = estimate_orientation(events, self.sensor_size, method=self.orientation, noise_filter=False, select=False)
+        if self.orientation == "combined":
+            r = replace(r, selected_share=sel.share)  # the chain's selection is combined's
         angle = r.angle_deg if angle_deg is None else angle_deg
         wanted = r.reliable or angle_deg is not None or always_input
         x = self.grasp_input(events, angle) if wanted and np.isfinite(angle) else None

@@ -127,8 +127,9 @@ class PipelineConfig:
 class WindowDecision:
     """What one window says. ``grasp`` is None when the window abstains, and ``reason`` says why.
 
-    ``n_events`` counts the window's events, ``n_used`` those inside the spatial ROI after the noise filter (the
-    events the estimators saw, as ``dvsgrasp orient`` reports them). ``object_in_view`` is False when the window
+    ``n_events`` counts the window's events, ``n_used`` those the orientation used: inside the spatial ROI of the
+    object's events after the noise filter (without the selection, as ``dvsgrasp orient`` counts them, for a
+    window whose events are all the object's; for a window with no object: the events after the noise filter). ``object_in_view`` is False when the window
     shows a scene rather than one object (:func:`dvsgrasp.select.select_object`).
     """
 

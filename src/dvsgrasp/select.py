@@ -76,8 +76,8 @@ class Selection:
     coverage : float
         Share of the sensor's area within the dilation of an event of the window (0 to 1).
     reason : str
-        Why the window shows no single graspable object (``""`` when it shows one): the events cover more than
-        ``max_coverage`` of the view, or the window is empty.
+        Why the window shows a scene rather than one object (``""`` otherwise): the events cover more than
+        ``max_coverage`` of the view. An empty window is no scene (the orientation says it is empty).
     """
 
     mask: np.ndarray
@@ -184,7 +184,7 @@ def select_object(
     Returns
     -------
     Selection
-        An empty window gives an empty mask, share 0 and a reason.
+        An empty window gives an empty mask and share 0 (and no reason: it shows no scene).
 
     Examples
     --------
@@ -200,13 +200,15 @@ def select_object(
     """
     n = len(events)
     if n == 0:
-        return Selection(np.zeros(0, dtype=bool), 0.0, 0, 0, 0.0, "empty window")
+        return Selection(np.zeros(0, dtype=bool), 0.0, 0, 0, 0.0, "")
     w, h = int(sensor_size[0]), int(sensor_size[1])
     grow = max(1, int(round(grow_px * max(w, h) / 128.0)))
     per_event, counts, lab = components(events, (w, h), grow)
     n_lab = len(counts) - 1
-    boxes = ndimage.find_objects(lab)
-    line = _lines_across(events, per_event, counts, boxes, (w, h), line_std_px * max(w, h) / 128.0)
+    boxes = ndimage.find_objects(lab) if n_lab > 1 else []
+    # one component is the object whatever its shape; with several, a straight edge across the view is not
+    line = (_lines_across(events, per_event, counts, boxes, (w, h), line_std_px * max(w, h) / 128.0) if n_lab > 1
+            else np.zeros(n_lab + 1, dtype=bool))
     if line[1:].all():
         line[:] = False  # nothing but straight edges: leave the window as it is
     core = int(np.argmax(np.where(line, 0, counts)))

@@ -18,8 +18,9 @@ hdf5       HDF5 with datasets t, x, y, p                               ``h5py`` 
 =========  ==========================================================  ==========================
 
 Files are recognised by their magic bytes first, then their extension (:func:`detect_format`). Each format is one
-entry of :data:`REGISTRY` (:class:`FileFormat`: name, reading module, magic bytes, extensions, whether writable);
-detection, reading, writing and the CLI's ``--format`` choices all come from it.
+entry of :data:`REGISTRY` (:class:`FileFormat`: name, reading module, magic bytes, extensions, whether writable),
+made in ``io/_formats.py`` when the package is imported; detection, reading, writing and the CLI's ``--format``
+choices all come from it.
 Large files stream: :func:`iter_chunks` and :func:`iter_windows` never hold more than one chunk.
 See ``docs/io.md`` for what each reader was checked against.
 """
@@ -37,13 +38,12 @@ from ..errors import FormatError
 from ..events import Recording, as_events
 from ._common import slice_chunks
 from ._detect import FORMATS, detect_format
-from ._formats import REGISTRY, FileFormat, register_format
+from ._formats import REGISTRY, FileFormat
 
 __all__ = [
     "FORMATS",
     "REGISTRY",
     "FileFormat",
-    "register_format",
     "WRITABLE_FORMATS",
     "detect_format",
     "read_events",

@@ -1,6 +1,7 @@
 """The registry of file formats: one entry per format, from which detection, reading, writing and the CLI's
-choices are derived. Adding a format is one private module (``read(path)`` or ``read_<name>(path)``, optionally
-``iter_chunks`` and ``write``) plus one :func:`register_format` call here."""
+choices are derived (once, when :mod:`dvsgrasp.io` is imported: an entry belongs in this file, not added later).
+Adding a format is one private module (``read(path)`` or ``read_<name>(path)``, optionally ``iter_chunks`` and
+``write``) plus one entry in the list below."""
 
 from __future__ import annotations
 

@@ -10,12 +10,13 @@ What a cluttered scene holds (each drawn from the recording's own random stream,
 the benchmark seed and the recording's identity):
 
 - **the table**: a grey surface with a low-contrast printed texture (smoothed noise, wood-like streaks), and with
-  probability ``p_edge`` the table's edge, a straight step to a darker floor somewhere in the view;
+  probability ``p_edge`` the table's edge, a straight step to a darker surface somewhere in the view (the target
+  stands on either side of it: on the table, or on the dark side);
 - **0–3 other objects** of the 20 classes (other instances, any pose, any angle, 0.6–1.1 × the target's scale),
   placed around the target 0.45–1.3 × its size away from it, so some touch it or cover part of it, and some are
   partly outside the view;
-- **a hand** holding the target with probability ``p_hand``: a palm and four fingers across one end of the target,
-  the thumb on the other side, in a skin grey, drawn over the target;
+- **a hand** holding the target with probability ``p_hand``: a palm beside one end of the target, four fingers
+  across it and a thumb from the palm along it, in a skin grey, drawn over the target;
 - **the distance**: the whole scene is drawn at one scale per recording, 0.7–1.4 × the clean benchmark's
   (the approach from far to near), so the target may reach the border of the view.
 
@@ -115,7 +116,7 @@ def _hand(g: np.random.Generator, os_: int, half: float, extent: tuple[float, fl
         fy = yc + (i - 1.5) * finger_w * g.uniform(1.05, 1.25)
         reach = w / 2 + g.uniform(2, 7)
         mask |= cv.segment((palm_x, fy), (-side * reach, fy + g.uniform(-3, 3)), finger_w)
-    ty = yc + end * g.uniform(10, 16)  # the thumb, toward the target's middle
+    ty = yc + end * g.uniform(10, 16)  # the thumb, along the target from the palm
     mask |= cv.segment((palm_x, yc), (side * g.uniform(0, w / 3), ty), finger_w * 1.1)
     skin = g.uniform(*_SKIN)
     img = np.where(mask, skin, 1.0).astype(np.float32)
