@@ -40,8 +40,11 @@ class WindowResult:
         The window's events after the noise filter.
     selection : Selection
         Which of them are the object, and whether one object is in view (``selection.found``).
+    kept : ndarray of bool
+        Which of ``used`` the later stages see: the selection's mask, or every event where it keeps fewer than
+        ``MIN_SELECTED``.
     events : ndarray of EVENT_DTYPE
-        The object's events (``used`` where the selection is too small to use), those the later stages see.
+        ``used[kept]``: the object's events, those the later stages see.
     orientation : OrientationResult or None
         None when no object is in view.
     input : ndarray (size, size) float32 or None
@@ -51,6 +54,7 @@ class WindowResult:
 
     used: np.ndarray
     selection: Selection
+    kept: np.ndarray
     events: np.ndarray
     orientation: OrientationResult | None
     input: np.ndarray | None
@@ -110,6 +114,10 @@ class WindowChain:
 
         self._filter = BackgroundActivityFilter(self.sensor_size) if self.noise_filter else None
 
+    def filter_mask(self, window: np.ndarray) -> np.ndarray:
+        """Which of the window's events pass the background-activity filter (updates its memory)."""
+        return self._filter.mask(window) if self._filter is not None else np.ones(len(window), dtype=bool)
+
     def filter(self, window: np.ndarray) -> np.ndarray:
         """The window's events that pass the background-activity filter (updates its memory)."""
         return self._filter(window) if self._filter is not None else window
@@ -123,10 +131,11 @@ class WindowChain:
         true axis; the orientation is still estimated and reported). ``always_input``: build the grasp input also
         where the orientation is unreliable, from its best guess (a data set keeps every window)."""
         sel = select_object(used, self.sensor_size, max_coverage=self.max_coverage)
-        kept = int(sel.mask.sum())
-        events = used[sel.mask] if MIN_SELECTED <= kept < len(used) else used
+        n_kept = int(sel.mask.sum())
+        kept = sel.mask if MIN_SELECTED <= n_kept else np.ones(len(used), dtype=bool)
+        events = used if kept.all() else used[kept]
         if not sel.found:
-            return WindowResult(used, sel, events, None, None)
+            return WindowResult(used, sel, kept, events, None, None)
         # combined would select the object again: it is selected already
         r = estimate_orientation(events, self.sensor_size, method=self.orientation, noise_filter=False, select=False)
         if self.orientation == "combined":
@@ -134,7 +143,7 @@ class WindowChain:
         angle = r.angle_deg if angle_deg is None else angle_deg
         wanted = r.reliable or angle_deg is not None or always_input
         x = self.grasp_input(events, angle) if wanted and np.isfinite(angle) else None
-        return WindowResult(used, sel, events, r, x)
+        return WindowResult(used, sel, kept, events, r, x)
 
     def grasp_input(self, events: np.ndarray, angle_deg: float) -> np.ndarray:
         """:func:`dvsgrasp.grasp.grasp_input` with this chain's sensor and input options."""

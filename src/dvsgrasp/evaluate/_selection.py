@@ -2,7 +2,8 @@
 
 A scene benchmark (``dvsgrasp synth --scene cluttered|mixed``) records, per event, whether it lies on the target
 (``read_target_events``). For every full 2000-event window of every scene recording, after the pipeline's noise
-filter, this compares the events the selection keeps (:func:`dvsgrasp.select.select_object`) with the target's:
+filter, this compares the events the window chain keeps (:class:`dvsgrasp.chain.WindowChain`: the selection of
+:func:`dvsgrasp.select.select_object`, as the pipeline uses it) with the target's:
 
 - **target kept**: share of the target's events that the selection keeps (1 without a selection);
 - **precision**: share of the kept events that are the target's;
@@ -67,10 +68,9 @@ def selection_results(dataset_dir: str | os.PathLike[str], rows: Sequence[dict[s
     Returns ``{"sums": {group: {"selection": [...], "all events": [...]}}}`` with the sums of :data:`_KEYS` per
     group (exact: shards add up, :func:`merge_selection`), and ``"table"``: the means, in the same layout.
     """
+    from ..chain import WindowChain
     from ..io import read_events
-    from ..select import select_object
-    from ..simulate import read_manifest, read_target_events
-    from ..windows import BackgroundActivityFilter, count_windows
+    from ..simulate import WINDOW_EVENTS, read_manifest, read_target_events
 
     dataset_dir = Path(dataset_dir)
     rows = read_manifest(dataset_dir / "manifest.jsonl") if rows is None else rows
@@ -80,14 +80,15 @@ def selection_results(dataset_dir: str | os.PathLike[str], rows: Sequence[dict[s
         if on_target is None:
             continue  # a clean recording: every event is the object's
         rec = read_events(dataset_dir / row["file"])
-        ba = BackgroundActivityFilter(rec.sensor_size)
-        for k, w in count_windows(rec.events, 2000):
-            m = ba.mask(w)
-            used, on = w[m], on_target[k * 2000:(k + 1) * 2000][m]
+        chain = WindowChain(rec.sensor_size)  # the pipeline's own filter and selection
+        for k in range(len(rec.events) // WINDOW_EVENTS):
+            sl = slice(k * WINDOW_EVENTS, (k + 1) * WINDOW_EVENTS)
+            m = chain.filter_mask(rec.events[sl])
+            used, on = rec.events[sl][m], on_target[sl][m]
             if on.sum() < 20 or len(used) < 20:
                 continue  # the target is (nearly) out of view: nothing to select
-            sel = select_object(used, rec.sensor_size)
-            scores = {"selection": _window_scores(used, on, sel.mask, not sel.found),
+            r = chain.after_filter(used)
+            scores = {"selection": _window_scores(used, on, r.kept, not r.selection.found),
                       "all events": _window_scores(used, on, np.ones(len(used), dtype=bool), False)}
             for g in _groups(row["scene"]):
                 for name, v in scores.items():
