@@ -80,3 +80,23 @@ def test_an_unknown_scene_is_refused(tmp_path):
     with pytest.raises(ValueError, match="scene must be one of"):
         build_benchmark(tmp_path, classes=["pen"], instances=1, rotation_step=90.0, workers=1, progress=False,
                         scene="messy")
+
+
+def test_the_table_edges_axis_follows_the_angle_convention():
+    from scipy import ndimage
+
+    from dvsgrasp.orientation import angle_error
+
+    cfg = ClutterConfig(max_others=0, p_hand=0.0, p_edge=1.0, texture_contrast=0.0)
+    tex, target, contents = compose_scene("pen", 0, "front", 0, np.random.default_rng(3), cfg)
+    assert -90.0 <= contents["table_edge_deg"] < 90.0
+    # the edge's pixels (the strong step in reflectance, away from the pen) lie along that axis
+    g = np.hypot(ndimage.sobel(tex.image, 0), ndimage.sobel(tex.image, 1))
+    g[ndimage.binary_dilation(target, iterations=20)] = 0.0
+    edge = g > 0.5 * g.max()
+    rows, cols = np.nonzero(edge)  # row = y up, col = x
+    x, y = cols - cols.mean(), rows - rows.mean()
+    w, v = np.linalg.eigh(np.cov(x, y))
+    dx, dy = v[:, 1]
+    axis = np.degrees(np.arctan2(-dx, dy))  # degrees from +y, counter-clockwise
+    assert angle_error(axis, contents["table_edge_deg"]) < 3.0

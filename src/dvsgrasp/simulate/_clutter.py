@@ -162,7 +162,8 @@ def compose_scene(
         d = rng.uniform(0.35, 0.9) * 64.0 / scale * rng.choice([-1.0, 1.0])
         beyond = (cv.x * np.cos(a) + cv.y * np.sin(a)) > d
         table = np.where(beyond, rng.uniform(0.15, 0.35), table)
-        contents["table_edge_deg"] = round(float(np.degrees(a)), 2)
+        # the edge's normal is at a from +x, so the edge itself runs at a from +y (counter-clockwise): its axis
+        contents["table_edge_deg"] = round(((float(np.degrees(a)) + 90.0) % 180.0) - 90.0, 2)
     img = ndimage.gaussian_filter(table.astype(np.float32), 0.6 * os_)
     x0, x1, y0, y1 = target.extent
     size = max(x1 - x0, y1 - y0)
