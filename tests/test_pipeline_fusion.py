@@ -94,3 +94,43 @@ def test_paced_replay_keeps_every_event_and_waits_for_event_time():
     parts = list(paced([ev[:400], ev[400:]], speed=2.0, clock=lambda: now[0], sleep=sleep))
     np.testing.assert_array_equal(np.concatenate(parts), ev)
     assert now[0] == pytest.approx((t[-1] - t[0]) / 1e6 / 2.0)  # half the event time at speed 2
+
+
+def test_the_sequential_rule_commands_after_two_saturated_windows_not_one():
+    cfg = PipelineConfig(min_windows=3, min_evidence=18.4)
+    f = Fuser(cfg)
+    assert f.add(_w(0, 30.0, p=1.0)) is None  # one window never commands: its angle cannot be checked
+    d = f.add(_w(1, 31.0, p=1.0))
+    assert d is not None and d.issued and d.n_windows == 2 and "sequential" in d.reason
+    assert d.evidence == pytest.approx(2 * math.log((1 - 1e-4) / 1e-4), abs=1e-3)  # each window clipped
+    # today's rule (min_evidence None) waits for the third window on the same windows
+    f0 = Fuser(PipelineConfig(min_windows=3))
+    assert f0.add(_w(0, 30.0, p=1.0)) is None and f0.add(_w(1, 31.0, p=1.0)) is None
+    d0 = f0.add(_w(2, 30.0, p=1.0))
+    assert d0.issued and d0.reason == "recent windows agree" and d0.evidence > d.evidence
+
+
+def test_the_sequential_rule_keeps_the_confidence_and_angle_checks_and_weak_windows_wait():
+    # 2 windows at 0.96: log-odds 3.18 each, 6.36 < 9.2: wait for the third window
+    f = Fuser(PipelineConfig(min_evidence=9.2))
+    assert f.add(_w(0, 30.0, p=0.96)) is None and f.add(_w(1, 30.0, p=0.96)) is None
+    assert f.add(_w(2, 30.0, p=0.96)).reason == "recent windows agree"
+    # enough evidence but below min_confidence: no command
+    f = Fuser(PipelineConfig(min_evidence=4.0))
+    for k in range(2):
+        assert f.add(_w(k, 30.0, p=0.9)) is None
+    assert "low confidence" in f.final().reason
+    # saturated windows whose angles disagree: no command
+    f = Fuser(PipelineConfig(min_evidence=9.2))
+    assert f.add(_w(0, 30.0, p=1.0)) is None and f.add(_w(1, 60.0, p=1.0)) is None
+    assert "angles disagree" in f.final().reason
+    with pytest.raises(ValueError, match="min_evidence"):
+        PipelineConfig(min_evidence=0.0)
+
+
+def test_a_window_against_the_fused_grasp_subtracts_evidence():
+    f = Fuser(PipelineConfig(min_evidence=9.0, min_agreement=0.5, min_confidence=0.5))
+    f.add(_w(0, 30.0, grasp="pinch", p=1.0))
+    f.add(_w(1, 30.0, grasp="power", p=0.6))  # its pinch score is 0.05: log-odds -2.94
+    d = f.final()
+    assert d.evidence == pytest.approx(math.log((1 - 1e-4) / 1e-4) + math.log(0.05 / 0.95), abs=1e-3)

@@ -42,9 +42,14 @@ __all__ = [
 ]
 
 from .grasp import GRASPS
-from .grasp._decision import DEFAULT_RULE, decide
+from .grasp._decision import DEFAULT_RULE, decide, rule_scores
 from .chain import WindowChain
 from .select import DEFAULT_MAX_COVERAGE
+
+
+#: The sequential rule's clip of a window's probability (:attr:`PipelineConfig.min_evidence`): a float32 sigmoid
+#: saturates at 1.0, and a saturated window must not carry unbounded evidence.
+EVIDENCE_CLIP = 1e-4
 
 
 def axis_mean(angles_deg: Sequence[float], weights: Sequence[float] | None = None) -> tuple[float, float]:
@@ -86,6 +91,11 @@ class PipelineConfig:
     fuse_windows : the fused decision looks at the most recent this-many usable windows.
     min_windows : fewest usable windows before a command may issue.
     min_confidence : the fused probability of the chosen grasp must reach this.
+    min_evidence : the sequential rule (ours; ``None``: off). A command may also issue before ``min_windows``
+        windows, or below ``min_confidence``, once the fused windows' evidence for the fused grasp — the sum over
+        them of its log-odds, ``log(p / (1 − p))`` with p clipped to [``EVIDENCE_CLIP``, 1 − ``EVIDENCE_CLIP``] —
+        reaches this; the angle spread and the agreement must hold as always. One window carries at most
+        ``log((1 − c) / c)`` = 9.21 for c = 1e-4, so a threshold of 9.2 lets a single saturated window command.
     min_agreement : fraction of the fused windows whose own grasp equals the fused grasp.
     max_spread_deg : circular spread of the fused windows' angles must not exceed this.
     rearm_us : for a live stream: this long (event time, µs) after a command, a new approach begins and the next
@@ -101,6 +111,7 @@ class PipelineConfig:
     fuse_windows: int = 5
     min_windows: int = 3
     min_confidence: float = 0.95
+    min_evidence: float | None = None
     min_agreement: float = 0.6
     max_spread_deg: float = 5.0
     rearm_us: int | None = None
@@ -119,6 +130,8 @@ class PipelineConfig:
             raise ValueError(f"orientation must be one of {tuple(METHODS)}, got {self.orientation!r}")
         if not 1 <= self.min_windows <= self.fuse_windows:
             raise ValueError("need 1 <= min_windows <= fuse_windows")
+        if self.min_evidence is not None and not self.min_evidence > 0:
+            raise ValueError(f"min_evidence must be > 0 or None, got {self.min_evidence}")
         if self.rearm_us is not None and self.rearm_us < 0:
             raise ValueError(f"rearm_us must be >= 0 or None, got {self.rearm_us}")
 
@@ -171,6 +184,7 @@ class Decision:
     windows: tuple[int, ...]
     t_us: int | None
     reason: str
+    evidence: float | None = None  # the fused grasp's summed log-odds over the fused windows (min_evidence)
 
     def to_json(self) -> dict[str, Any]:
         d = asdict(self)
@@ -210,11 +224,16 @@ class Fuser:
         gi, gp = decide([mean_scores[g] for g in GRASPS], cfg.grasp_rule)
         grasp = GRASPS[int(gi)]
         # each window's own grasp under this config's rule (so that a replay with another rule is consistent)
-        own, own_p = decide([[w.scores[g] for g in GRASPS] for w in recent], cfg.grasp_rule)
+        per_window = [[w.scores[g] for g in GRASPS] for w in recent]
+        own, own_p = decide(per_window, cfg.grasp_rule)
         agreement = float(np.mean((own == gi) & (own_p >= cfg.min_window_score)))
         angle, spread = axis_mean([w.angle_deg for w in recent])  # type: ignore[misc]
+        p = np.clip(rule_scores(per_window, cfg.grasp_rule)[:, int(gi)], EVIDENCE_CLIP, 1.0 - EVIDENCE_CLIP)
+        evidence = float(np.sum(np.log(p / (1.0 - p))))
         problems = []
-        if len(recent) < cfg.min_windows:
+        # two windows at least: a single angle cannot show that it holds (the spread check needs two)
+        sequential = cfg.min_evidence is not None and len(recent) >= 2 and evidence >= cfg.min_evidence
+        if len(recent) < cfg.min_windows and not sequential:
             problems.append(f"only {len(recent)} usable window(s), need {cfg.min_windows}")
         if spread > cfg.max_spread_deg:
             problems.append(f"angles disagree (spread {spread:.1f} deg > {cfg.max_spread_deg:g})")
@@ -222,6 +241,12 @@ class Fuser:
             problems.append(f"windows disagree on the grasp ({agreement:.0%} < {cfg.min_agreement:.0%})")
         if gp < cfg.min_confidence:
             problems.append(f"low confidence ({float(gp):.2f} < {cfg.min_confidence:g})")
+        if problems:
+            reason = "; ".join(problems)
+        elif len(recent) >= cfg.min_windows and gp >= cfg.min_confidence:
+            reason = "recent windows agree"
+        else:
+            reason = f"evidence {evidence:.1f} >= {cfg.min_evidence:g} (sequential rule)"
         return Decision(
             issued=not problems,
             angle_deg=round(angle, 3),
@@ -233,7 +258,8 @@ class Fuser:
             n_windows=len(recent),
             windows=tuple(w.window for w in recent),
             t_us=recent[-1].t_end_us,
-            reason="; ".join(problems) if problems else "recent windows agree",
+            reason=reason,
+            evidence=round(evidence, 3),
         )
 
     def add(self, window: WindowDecision) -> Decision | None:

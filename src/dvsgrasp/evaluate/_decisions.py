@@ -40,6 +40,14 @@ GRID = {
 }
 
 
+#: The sequential rule (:attr:`~dvsgrasp.pipeline.PipelineConfig.min_evidence`) swept at the other defaults: None is
+#: today's rule; 9.2 is the most evidence one window carries (its probability clipped at 1 − 1e-4), 18.4 two such
+#: windows. The rule always needs two windows (a single angle cannot show that it holds). Beside it, today's rule
+#: with two windows instead of three.
+SEQUENTIAL = ({"min_windows": (3,), "min_evidence": (None, 6.9, 9.2, 13.8, 18.4)},
+              {"min_windows": (2,), "min_evidence": (None,)})
+
+
 def held_out_rows(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     """The recordings no model trained on: the highest instance of each seen class (the grasp training's
     ``instance`` protocol holds that one out) and every recording of the unseen classes."""
@@ -74,40 +82,56 @@ def _wrong(decision: Any, row: dict[str, Any]) -> tuple[bool, bool]:
     return grasp_wrong, err > TOLERANCE_DEG
 
 
-def sweep_fusion(windows: Sequence[Sequence[Any]], rows: Sequence[dict[str, Any]], base: Any,
-                 grid: dict[str, Sequence[Any]] = GRID) -> list[dict[str, Any]]:
-    """Replay the fuser under every threshold combination; one result row per (setting, split)."""
+def _replay(windows: Sequence[Sequence[Any]], rows: Sequence[dict[str, Any]], cfg: Any) -> list[tuple[Any, ...]]:
+    """Per approach: (issued, wrong grasp, wrong angle, time to command in µs or None) under one setting."""
     from ..pipeline import Fuser
 
-    splits = sorted({r["split"] for r in rows})
+    fuser = Fuser(cfg)
+    out = []
+    for ws, row in zip(windows, rows):
+        fuser.reset()
+        for w in ws:
+            fuser.add(w)
+        d = fuser.final()
+        if d.issued:
+            g, a = _wrong(d, row)
+            out.append((True, g, a, int(d.t_us) - int(ws[0].t_start_us)))  # event time from the first event
+        else:
+            out.append((False, False, False, None))
+    return out
+
+
+def _summary(setting: dict[str, Any], outcomes: Sequence[tuple[Any, ...]], splits: Sequence[str]) -> list[dict[str, Any]]:
     results = []
+    for s in sorted(set(splits)):
+        mine = [o for o, sp in zip(outcomes, splits) if sp == s]
+        issued = [o for o in mine if o[0]]
+        c = {"approaches": len(mine), "issued": len(issued), "wrong": sum(o[1] or o[2] for o in issued),
+             "wrong_grasp": sum(o[1] for o in issued), "wrong_angle": sum(o[2] for o in issued)}
+        results.append({**setting, "split": s, **c, "issued_rate": c["issued"] / max(c["approaches"], 1),
+                        "wrong_rate": c["wrong"] / c["issued"] if c["issued"] else 0.0,
+                        "time_to_command_ms": float(np.median([o[3] for o in issued])) / 1e3 if issued
+                        else float("nan")})
+    return results
+
+
+def sweep_fusion(windows: Sequence[Sequence[Any]], rows: Sequence[dict[str, Any]], base: Any,
+                 grid: dict[str, Sequence[Any]] = GRID, views: Sequence[Sequence[str]] | None = None) -> Any:
+    """Replay the fuser under every threshold combination; one result row per (setting, split).
+
+    ``views``: other ways to split the same approaches (one split name per row each); then one list of result rows
+    per view is returned, from a single replay per setting.
+    """
+    labels = [[r["split"] for r in rows]] if views is None else list(views)
+    results: list[list[dict[str, Any]]] = [[] for _ in labels]
     keys = list(grid)
     for values in itertools.product(*(grid[k] for k in keys)):
         setting = dict(zip(keys, values))
-        cfg = replace(base, **setting, fuse_windows=max(base.fuse_windows, setting["min_windows"]))
-        fuser = Fuser(cfg)
-        counts = {s: {"approaches": 0, "issued": 0, "wrong": 0, "wrong_grasp": 0, "wrong_angle": 0} for s in splits}
-        ttc: dict[str, list[int]] = {s: [] for s in splits}  # event time from the approach's first event to its command
-        for ws, row in zip(windows, rows):
-            fuser.reset()
-            for w in ws:
-                fuser.add(w)
-            d = fuser.final()
-            c = counts[row["split"]]
-            c["approaches"] += 1
-            if d.issued:
-                c["issued"] += 1
-                ttc[row["split"]].append(int(d.t_us) - int(ws[0].t_start_us))
-                g, a = _wrong(d, row)
-                c["wrong"] += g or a
-                c["wrong_grasp"] += g
-                c["wrong_angle"] += a
-        for s, c in counts.items():
-            n, k = max(c["approaches"], 1), max(c["issued"], 1)
-            results.append({**setting, "split": s, **c, "issued_rate": c["issued"] / n,
-                            "wrong_rate": c["wrong"] / k if c["issued"] else 0.0,
-                            "time_to_command_ms": float(np.median(ttc[s])) / 1e3 if ttc[s] else float("nan")})
-    return results
+        mw = setting.get("min_windows", base.min_windows)
+        outcomes = _replay(windows, rows, replace(base, **setting, fuse_windows=max(base.fuse_windows, mw)))
+        for out, splits in zip(results, labels):
+            out += _summary(setting, outcomes, splits)
+    return results[0] if views is None else results
 
 
 def choose_default(results: Sequence[dict[str, Any]], split: str = "seen", max_wrong: float = 0.01,
@@ -141,7 +165,11 @@ def evaluate_decisions(dataset_dir: str | Path, report_dir: str | Path, model_di
     model = load_model(model_dir)
     base = PipelineConfig()
     windows = approach_windows(dataset_dir, rows, model, base, progress)
-    results = sweep_fusion(windows, rows, base)
+    # A choice that is not reported on the approaches it was made on: the seen held-out instance's front pose
+    # chooses, its back pose and the unseen classes report.
+    vsplits = [(VALIDATION if r["pose"] == "front" else SEEN_TEST) if r["split"] == "seen" else r["split"]
+               for r in rows]
+    results, vresults = sweep_fusion(windows, rows, base, views=[[r["split"] for r in rows], vsplits])
     chosen = choose_default(results, "seen", max_wrong)
     setting = {k: chosen[k] for k in GRID}
     current = {k: getattr(base, k) for k in GRID}
@@ -149,14 +177,9 @@ def evaluate_decisions(dataset_dir: str | Path, report_dir: str | Path, model_di
           for s in sorted({r["split"] for r in rows})}
     chosen_all = {s: next(r for r in results if r["split"] == s and all(r[k] == v for k, v in setting.items()))
                   for s in at}
-    # A choice that is not reported on the approaches it was made on: the seen held-out instance's front pose
-    # chooses, its back pose and the unseen classes report.
-    vrows = [{**r, "split": VALIDATION if r["pose"] == "front" else SEEN_TEST} if r["split"] == "seen" else r
-             for r in rows]
-    vresults = sweep_fusion(windows, vrows, base)
     v_setting = {k: choose_default(vresults, VALIDATION, max_wrong)[k] for k in GRID}
     at_v = {s: next(r for r in vresults if r["split"] == s and all(r[k] == v for k, v in v_setting.items()))
-            for s in sorted({r["split"] for r in vrows})}
+            for s in sorted(set(vsplits))}
     at_v_defaults = {s: next(r for r in vresults if r["split"] == s and all(r[k] == v for k, v in current.items()))
                      for s in at_v}
     # the same windows and thresholds with each other decision rule (the fuser re-decides from the scores)
@@ -165,6 +188,10 @@ def evaluate_decisions(dataset_dir: str | Path, report_dir: str | Path, model_di
     other = {rule: {r["split"]: r for r in sweep_fusion(windows, rows, replace(base, grasp_rule=rule),
                                                          {k: [current[k]] for k in GRID})}
              for rule in DECISION_RULES if rule != base.grasp_rule}
+    sequential = []
+    for grid in SEQUENTIAL:
+        seq, vseq = sweep_fusion(windows, rows, base, grid, views=[[r["split"] for r in rows], vsplits])
+        sequential += seq + [r for r in vseq if r["split"] != "unseen"]  # unseen is in seq already
     with open(report / "decisions.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(results[0]))
         w.writeheader()
@@ -185,13 +212,28 @@ def evaluate_decisions(dataset_dir: str | Path, report_dir: str | Path, model_di
             lines.append(f"| {label}: " + ", ".join(f"{k}={r[k]:g}" for k in GRID) + f" | {s} | {r['approaches']} | "
                          f"{100 * r['issued_rate']:.1f} % | {100 * r['wrong_rate']:.2f} % | {r['wrong_grasp']} | "
                          f"{r['wrong_angle']} | {r['time_to_command_ms']:.1f} |")
+    lines += ["", "## Time to command: the sequential rule", "",
+              "A command may issue before `min_windows` windows once the fused windows' summed log-odds for the "
+              "grasp reach `min_evidence` (two windows at least; the other thresholds at their defaults). "
+              "The ratio is the time to command over that of the defaults on the same split.", "",
+              "| min_windows | min_evidence | split | commands issued | wrong commands | time to command (ms) | ratio |",
+              "|---:|---:|---|---:|---:|---:|---:|"]
+    ref = {r["split"]: r["time_to_command_ms"] for r in sequential
+           if r["min_evidence"] is None and r["min_windows"] == base.min_windows}
+    for r in sequential:
+        ev = "off" if r["min_evidence"] is None else f"{r['min_evidence']:g}"
+        lines.append(f"| {r['min_windows']} | {ev} | {r['split']} | {100 * r['issued_rate']:.1f} % | "
+                     f"{100 * r['wrong_rate']:.2f} % | {r['time_to_command_ms']:.1f} | "
+                     f"{r['time_to_command_ms'] / ref[r['split']]:.2f} |")
     (report / "decisions.md").write_text("\n".join(lines) + "\n")
     out = {"defaults": {k: v for k, v in asdict(base).items()}, "at_defaults": at, "chosen": setting,
            "at_chosen": chosen_all, "at_defaults_other_rules": other, "max_wrong": max_wrong, "n_recordings": len(rows),
            "validation": {"chosen": v_setting, "at_chosen": at_v, "at_defaults": at_v_defaults,
-                          "rule": f"chosen on {VALIDATION}, reported on {SEEN_TEST} and unseen"}}
+                          "rule": f"chosen on {VALIDATION}, reported on {SEEN_TEST} and unseen"},
+           "sequential": sequential}
     (report / "decisions.json").write_text(json.dumps(out, indent=1))
     _plot(results, current, setting, report / "decisions.png")
+    _plot_time(sequential, report / "time_to_command.png")
     return out
 
 
@@ -224,6 +266,31 @@ def _plot(results: Sequence[dict[str, Any]], current: dict[str, Any], chosen: di
     plt.close(fig)
 
 
+def _plot_time(results: Sequence[dict[str, Any]], path: Path) -> None:
+    """Time to command against wrong commands, one line per min_windows through the min_evidence values."""
+    from matplotlib.figure import Figure
+
+    splits = [s for s in ("seen", VALIDATION, SEEN_TEST, "unseen") if any(r["split"] == s for r in results)]
+    fig = Figure(figsize=(4.2 * len(splits), 4.0))
+    axes = fig.subplots(1, len(splits), sharey=True, squeeze=False)[0]
+    for ax, split in zip(axes, splits):
+        for mw, colour in zip(sorted({r["min_windows"] for r in results}, reverse=True), ("tab:blue", "tab:orange")):
+            rs = [r for r in results if r["split"] == split and r["min_windows"] == mw]
+            ax.plot([r["time_to_command_ms"] for r in rs], [100 * r["wrong_rate"] for r in rs], "o-", color=colour,
+                    label=f"min_windows={mw}")
+            for r in rs:
+                ax.annotate("off" if r["min_evidence"] is None else f"{r['min_evidence']:g}",
+                            (r["time_to_command_ms"], 100 * r["wrong_rate"]), fontsize=7, xytext=(3, 3),
+                            textcoords="offset points")
+        ax.set_xlabel("median time to command (ms of event time)")
+        ax.set_title(split, fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    axes[0].set_ylabel("wrong commands (% of commands issued)")
+    fig.suptitle("Time to command vs wrong commands; labels: min_evidence (off = today's rule)")
+    fig.savefig(path, dpi=90, bbox_inches="tight")
+
+
 def decisions_report_section(res: dict[str, Any]) -> Any:
     from ._report import ReportSection
 
@@ -236,6 +303,7 @@ def decisions_report_section(res: dict[str, Any]) -> Any:
             f"its angle is more than {TOLERANCE_DEG:g}° off.",
         ],
         markdown=["decisions.md"],
-        figures=[("decisions.png", "commands issued vs wrong commands, per threshold setting")],
+        figures=[("decisions.png", "commands issued vs wrong commands, per threshold setting"),
+                 ("time_to_command.png", "time to command vs wrong commands, the sequential rule")],
         downloads=["decisions.csv", "decisions.json"],
     )

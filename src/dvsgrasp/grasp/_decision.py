@@ -25,7 +25,7 @@ import numpy as np
 
 from ._taxonomy import GRASPS
 
-__all__ = ["DECISION_RULES", "DEFAULT_RULE", "decide"]
+__all__ = ["DECISION_RULES", "DEFAULT_RULE", "decide", "rule_scores"]
 
 #: The decision rules :func:`decide` knows.
 DECISION_RULES = ("argmax", "applicable")
@@ -63,22 +63,42 @@ def decide(scores: Any, rule: str = "argmax") -> tuple[np.ndarray, np.ndarray]:
     >>> decide([0.1, 0.8, 0.3], "applicable")        # pinch stays pinch
     (array(1), array(0.8))
     """
+    s2, single = _rows(scores)
+    r = rule_scores(s2, rule)
+    if rule == "argmax":
+        idx = np.argmax(r, axis=1)
+    else:  # power is never the answer: where it is applicable, so is tripod
+        idx = np.where(r[:, _PINCH] > r[:, _TRIPOD], _PINCH, _TRIPOD)
+    p = r[np.arange(len(r)), idx]
+    if single:
+        return np.asarray(idx[0]), np.asarray(p[0])
+    return idx, p
+
+
+def _rows(scores: Any) -> tuple[np.ndarray, bool]:
     s = np.asarray(scores, dtype=np.float64)
     single = s.ndim == 1
     s2 = s[None] if single else s
     if s2.ndim != 2 or s2.shape[1] != len(GRASPS):
         raise ValueError(f"scores must have shape (n, {len(GRASPS)}), got {s.shape}")
+    return s2, single
+
+
+def rule_scores(scores: Any, rule: str = "argmax") -> np.ndarray:
+    """Each grasp's probability as ``rule`` reads it, shape (n, 3): ``"argmax"`` the heads' own; ``"applicable"``
+    tripod's as ``max(p_tripod, p_power)`` (tripod is applicable wherever power is), the others unchanged.
+
+    The probability :func:`decide` returns is this array's entry at the decided grasp; the fuser's evidence
+    (:class:`dvsgrasp.pipeline.Fuser`) reads the fused grasp's entry in every window.
+
+    >>> rule_scores([[0.9, 0.2, 0.7]], "applicable")
+    array([[0.9, 0.2, 0.9]])
+    """
+    s2, _ = _rows(scores)
     if rule == "argmax":
-        idx = np.argmax(s2, axis=1)
-        p = s2[np.arange(len(s2)), idx]
-    elif rule == "applicable":
-        tripod = np.maximum(s2[:, _TRIPOD], s2[:, _POWER])
-        pinch = s2[:, _PINCH]
-        choose_pinch = pinch > tripod
-        idx = np.where(choose_pinch, _PINCH, _TRIPOD)
-        p = np.where(choose_pinch, pinch, tripod)
-    else:
-        raise ValueError(f"rule must be one of {DECISION_RULES}, got {rule!r}")
-    if single:
-        return np.asarray(idx[0]), np.asarray(p[0])
-    return idx, p
+        return s2
+    if rule == "applicable":
+        out = s2.copy()
+        out[:, _TRIPOD] = np.maximum(s2[:, _TRIPOD], s2[:, _POWER])
+        return out
+    raise ValueError(f"rule must be one of {DECISION_RULES}, got {rule!r}")
