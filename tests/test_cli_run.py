@@ -53,6 +53,17 @@ def test_chunking_and_classifier_options(pen_file, capsys):
     assert all(w["n_events"] == 1000 for w in lines[:-1])
 
 
+def test_the_sequential_rule_from_the_command_line_commands_no_later(pen_file, capsys):
+    path, _ = pen_file
+    finals = []
+    for extra in ([], ["--min-evidence", "18.4"]):
+        assert main(["run", str(path), "--json", *extra]) == 0
+        finals.append(json.loads(capsys.readouterr().out.splitlines()[-1])["decision"])
+    today, sequential = finals
+    assert today["issued"] and sequential["issued"] and sequential["grasp"] == today["grasp"]
+    assert sequential["windows"][-1] <= today["windows"][-1] and sequential["evidence"] >= 18.4
+
+
 def test_run_sends_the_command_over_udp(pen_file, capsys):
     path, _ = pen_file
     rx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
