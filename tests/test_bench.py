@@ -32,3 +32,8 @@ def test_bench_reports_startup_and_keeps_a_history_line_per_run(tmp_path):
     lines = [json.loads(x) for x in (tmp_path / "bench_history.jsonl").read_text().splitlines()]
     assert len(lines) == 2 and all(set(x["total_median_ms"]) == set(res["sets"]) for x in lines)
     assert "Start-up" in (tmp_path / "bench.md").read_text()
+    # time to command: event time from each recording's first event to its command, kept in the history too
+    t = res["sets"]["synthetic (6 classes)"]["time_to_command_ms"]
+    assert len(t["per_recording"]) == 6 and t["median"] is not None and t["median"] > 0
+    assert lines[-1]["time_to_command_ms"]["synthetic (6 classes)"] == t["median"]
+    assert "time to command" in (tmp_path / "bench.md").read_text()

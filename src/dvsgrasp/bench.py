@@ -13,7 +13,9 @@ Each 2000-event window goes through the pipeline's stages, timed one by one on o
 ``total``       :meth:`dvsgrasp.Pipeline.feed` of the window: all of the above plus fusion
 ============== ============================================================================================
 
-the start-up time (a new process's ``import dvsgrasp`` and loading the shipped model), and, in the same run, the
+the time to command per set (the event time from a recording's first event to the pipeline's command: what a
+command waits for, as opposed to what it computes), the start-up time (a new process's ``import dvsgrasp`` and
+loading the shipped model), and, in the same run, the
 straightforward reference: a per-event loop for the filter (as jAER's Java
 does, here in Python) and the orientation written the plain way (scipy reflecting the image once per axis,
 :func:`dvsgrasp.orientation._reference.straightforward_prst`), followed by the same grasp stages.
@@ -36,7 +38,8 @@ import numpy as np
 
 from .events import Recording
 
-__all__ = ["bench_windows", "run_bench", "ba_filter_loop", "time_per_item", "startup_seconds", "STAGES"]
+__all__ = ["bench_windows", "run_bench", "ba_filter_loop", "time_per_item", "time_to_command_ms", "startup_seconds",
+           "STAGES"]
 
 STAGES = ("ba_filter", "select", "orientation", "grasp_input", "grasp_model", "total")
 REFERENCE_STAGES = ("ba_filter_loop", "orientation_straightforward", "total_reference")
@@ -64,6 +67,7 @@ class BenchWindows:
     label: str
     sensor_size: tuple[int, int]
     raw: list[np.ndarray]
+    recordings: tuple[np.ndarray, ...] = ()  # the whole recordings the windows come from (time to command)
 
 
 def bench_windows(real: Sequence[Path] = (), n_events: int = 2000, seed: int = 0, per_file: int = 40) -> list[BenchWindows]:
@@ -74,16 +78,31 @@ def bench_windows(real: Sequence[Path] = (), n_events: int = 2000, seed: int = 0
 
     sets = []
     raw = []
+    recs = []
     for k, name in enumerate(_BENCH_CLASSES):
         rec = simulate_recording(name, 0, "front", -60.0 + 25.0 * k, seed=seed, min_events=4 * n_events)
         raw += [w for _, w in count_windows(rec.events, n_events)]
-    sets.append(BenchWindows(f"synthetic ({len(_BENCH_CLASSES)} classes)", (128, 128), raw))
+        recs.append(rec.events)
+    sets.append(BenchWindows(f"synthetic ({len(_BENCH_CLASSES)} classes)", (128, 128), raw, tuple(recs)))
     for path in real:
         rec: Recording = read_events(path)
         ws = [w for _, w in count_windows(rec.events, n_events)]
         step = max(1, len(ws) // per_file)
-        sets.append(BenchWindows(f"real {Path(path).name}", rec.sensor_size, ws[::step][:per_file]))
+        sets.append(BenchWindows(f"real {Path(path).name}", rec.sensor_size, ws[::step][:per_file], (rec.events,)))
     return sets
+
+
+def time_to_command_ms(ws: BenchWindows, model: Any, config: Any = None) -> list[float | None]:
+    """Per recording of ``ws``: the event time (ms) from its first event to the pipeline's command (None: none)."""
+    from .pipeline import Pipeline
+
+    out: list[float | None] = []
+    for ev in ws.recordings:
+        pipe = Pipeline(ws.sensor_size, config, model=model)
+        pipe.feed(ev)
+        d = pipe.finish()
+        out.append((int(d.t_us) - int(ev["t"][0])) / 1e3 if d.issued and len(ev) else None)
+    return out
 
 
 def time_per_item(fn: Callable[[Any], Any], items: Sequence[Any], repeat: int) -> np.ndarray:
@@ -193,12 +212,16 @@ def _run_bench(out: Path, real: Sequence[Path], model: Any, repeat: int, referen
             echo(f"timing {len(ws.raw)} windows: {ws.label} ...")
             times = _stage_times(ws, model, repeat, reference)
             med_total = float(np.median(times["total"]))
+            ttc = time_to_command_ms(ws, model)
+            got = [t for t in ttc if t is not None]
             result["sets"][ws.label] = {
                 "windows": len(ws.raw),
                 "stages": {k: {"median_ms": float(np.median(v)), "p99_ms": float(np.percentile(v, 99)), "n": int(len(v))}
                            for k, v in times.items()},
                 "windows_per_s": 1e3 / med_total,
                 "events_per_s": 1e3 / med_total * float(np.mean([len(w) for w in ws.raw])),
+                # event time, not compute: the events a command waits for (docs/pipeline.md)
+                "time_to_command_ms": {"median": float(np.median(got)) if got else None, "per_recording": ttc},
             }
     lines = [f"Machine: {result['machine']}; 1-min load average {result['load_average_1min']:.2f} "
              "(a busy machine inflates the numbers).", "",
@@ -208,6 +231,9 @@ def _run_bench(out: Path, real: Sequence[Path], model: Any, repeat: int, referen
             lines.append(f"| {label} | {k} | {v['median_ms']:.3f} | {v['p99_ms']:.3f} |")
         lines.append(f"| {label} | **throughput** | {r['windows_per_s']:.0f} windows/s | "
                      f"{r['events_per_s'] / 1e6:.2f} M events/s |")
+        t = r["time_to_command_ms"]
+        lines.append(f"| {label} | **time to command** (event time, median of {len(t['per_recording'])}) | "
+                     + (f"{t['median']:.1f} ms | |" if t["median"] is not None else "no command | |"))
         if "total_reference" in r["stages"]:
             ratio = r["stages"]["total_reference"]["median_ms"] / r["stages"]["total"]["median_ms"]
             r["speedup_vs_reference"] = ratio
@@ -220,7 +246,9 @@ def _run_bench(out: Path, real: Sequence[Path], model: Any, repeat: int, referen
     # one line per run, kept across runs, so that a regression shows
     history = {"time": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "version": _version(), "machine": result["machine"],
                "load_average_1min": result["load_average_1min"], "startup_s": result["startup_s"],
-               "total_median_ms": {k: v["stages"]["total"]["median_ms"] for k, v in result["sets"].items()}}
+               "total_median_ms": {k: v["stages"]["total"]["median_ms"] for k, v in result["sets"].items()},
+               "total_p99_ms": {k: v["stages"]["total"]["p99_ms"] for k, v in result["sets"].items()},
+               "time_to_command_ms": {k: v["time_to_command_ms"]["median"] for k, v in result["sets"].items()}}
     with open(out / "bench_history.jsonl", "a") as f:
         f.write(json.dumps(history) + "\n")
     _plot(result, out / "bench.png")
