@@ -294,3 +294,20 @@ def test_train_command_with_estimated_orientation(tmp_path, capsys):
     assert caches[0].stat().st_mtime_ns == stamp  # read, not rebuilt
     assert (tmp_path / "m" / "weights.pt").read_bytes() == (tmp_path / "m2" / "weights.pt").read_bytes()
     assert main(["train", str(tmp_path / "nowhere"), "--out", str(tmp_path / "m3")]) == 1
+
+
+def test_the_zoom_augmentation_spans_its_sizes_and_leaves_the_default_stream_alone():
+    import torch
+
+    from dvsgrasp.grasp._train import _augment
+
+    x = torch.zeros(256, 1, 64, 64)
+    x[:, :, 24:40, 24:40] = 1.0  # a 16 x 16 square: area 256 cells
+    plain = _augment(x, torch.Generator().manual_seed(0), 0.0, False, 0.0)
+    same = _augment(x, torch.Generator().manual_seed(0), 0.0, False, 0.0, zoom_log2=0.0)
+    assert torch.equal(plain, same)  # zoom_log2 = 0 draws nothing: the shipped model's training is unchanged
+    assert torch.allclose(plain.sum(dim=(1, 2, 3)), torch.full((256,), 256.0), atol=1e-3)
+    area = _augment(x, torch.Generator().manual_seed(0), 0.0, False, 0.0, zoom_log2=1.0).sum(dim=(1, 2, 3))
+    # a zoom of 2**u, u in [-1, 1], scales the area by 4**(-u): between a quarter and four times, both ends reached
+    assert area.min() >= 256 / 4 * 0.9 and area.max() <= 256 * 4 * 1.1
+    assert area.min() < 256 / 2 and area.max() > 256 * 2

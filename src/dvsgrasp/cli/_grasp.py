@@ -7,7 +7,7 @@ import time
 from pathlib import Path
 
 from ..errors import DvsGraspError
-from ._types import positive_int
+from ._types import nonnegative_float, positive_int
 
 
 def _need_torch() -> None:
@@ -32,6 +32,7 @@ def _train(args: argparse.Namespace) -> int:
         cache_dir=args.cache,
         progress=not args.quiet,
         arch=arch,
+        params=None if args.zoom_log2 is None else {"zoom_log2": args.zoom_log2},
     )
     total = time.perf_counter() - t0
     tr, sp = meta["training"], meta["split"]
@@ -86,6 +87,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=None,
         metavar="N",
         help="ensemble members per head, their probabilities averaged (default: the shipped model's architecture)",
+    )
+    p.add_argument(
+        "--zoom-log2",
+        type=nonnegative_float,
+        default=None,
+        metavar="Z",
+        help="also zoom each training input by 2**u, u uniform in ±Z (1: apparent sizes x0.5-x2, the viewing "
+        "distance of an approach; default 0, the shipped model's training)",
     )
     p.add_argument("--cache", type=Path, default=None, metavar="DIR", help="input cache folder (default DATASET_DIR/cache)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")

@@ -50,6 +50,7 @@ DEFAULT_TRAINING: Mapping[str, Any] = {
     "max_epochs": 40,
     "jitter_deg": 5.0,
     "scale_jitter": 0.1,
+    "zoom_log2": 0.0,  # > 0: also zoom by 2**u, u uniform in ±zoom_log2 (1.0: apparent sizes ×0.5–×2)
     "aspect_jitter": 0.12,
     "shift": 0.05,
     "flip": True,
@@ -123,9 +124,11 @@ def split_windows(data: GraspData, protocol: str = "instance", hold_out: Sequenc
     return {"train": train, "test_seen": test, "test_unseen": unseen}
 
 
-def _augment(x, rng_t, jitter_deg: float, flip: bool, scale_jitter: float = 0.0, shift: float = 0.0, aspect_jitter: float = 0.0):
-    """Random mirror (left-right, up-down), rotation by up to ±jitter_deg, zoom by up to ±scale_jitter,
-    stretch across the axis by up to ±aspect_jitter (other proportions of an instance) and shift by up to
+def _augment(x, rng_t, jitter_deg: float, flip: bool, scale_jitter: float = 0.0, shift: float = 0.0,
+             aspect_jitter: float = 0.0, zoom_log2: float = 0.0):
+    """Random mirror (left-right, up-down), rotation by up to ±jitter_deg, zoom by up to ±scale_jitter and
+    (``zoom_log2`` > 0) by a factor 2**u, u uniform in ±zoom_log2 (the viewing distance: apparent sizes ×0.5–×2 for
+    1.0), stretch across the axis by up to ±aspect_jitter (other proportions of an instance) and shift by up to
     ±shift (fraction of the frame's half-side) of a (b, 1, s, s) batch."""
     import torch
     import torch.nn.functional as F
@@ -137,6 +140,8 @@ def _augment(x, rng_t, jitter_deg: float, flip: bool, scale_jitter: float = 0.0,
 
     ang = uniform(math.radians(jitter_deg))
     zoom = 1.0 + uniform(scale_jitter)
+    if zoom_log2 > 0:  # drawn only when asked, so that the shipped model's augmentation stream is unchanged
+        zoom = zoom * torch.pow(2.0, uniform(zoom_log2))
     sx = 1.0 + uniform(aspect_jitter)  # widths change, the length along the axis stays
     sy = torch.ones(b)
     if flip:
@@ -235,7 +240,8 @@ def _train_one(inputs, targets, seed: int, arch: Mapping[str, Any], params: Mapp
         run = 0.0
         for s in range(steps_per_epoch):
             idx = order[s * bs : (s + 1) * bs]
-            xb = _augment(x_t[idx], gen, float(p["jitter_deg"]), bool(p["flip"]), float(p["scale_jitter"]), float(p["shift"]), float(p["aspect_jitter"]))
+            xb = _augment(x_t[idx], gen, float(p["jitter_deg"]), bool(p["flip"]), float(p["scale_jitter"]), float(p["shift"]), float(p["aspect_jitter"]),
+                          float(p["zoom_log2"]))
             loss = loss_fn(net(xb), y_t[idx])
             opt.zero_grad(set_to_none=True)
             loss.backward()
