@@ -107,7 +107,9 @@ def test_memory_stays_bounded_over_a_long_stream():
 
 
 def test_feed_rejects_foreign_dtypes():
-    with pytest.raises(TypeError):
+    from dvsgrasp.errors import FormatError
+
+    with pytest.raises(FormatError, match="Pipeline.feed: expected an event array"):
         Pipeline((128, 128), model=FixedModel()).feed(np.zeros((10, 4)))
 
 

@@ -13,6 +13,7 @@ from .events import (
     EVENT_DTYPE as EVENT_DTYPE,
     Recording as Recording,
     as_events as as_events,
+    check_events as check_events,
     make_events as make_events,
     summarize as summarize,
     validate_events as validate_events,

@@ -26,6 +26,7 @@ __all__ = [
     "make_events",
     "events_from_columns",
     "validate_events",
+    "check_events",
     "summarize",
 ]
 
@@ -83,6 +84,64 @@ class Recording:
         return summarize(self)
 
 
+def check_events(
+    events: Any, sensor_size: tuple[int, int] | None = None, *, what: str = "events", within_sensor: bool = False
+) -> tuple[np.ndarray, tuple[int, int] | None]:
+    """The one type check of every public function that takes events: the array and its sensor size.
+
+    Parameters
+    ----------
+    events : ndarray of EVENT_DTYPE or Recording
+    sensor_size : (width, height), optional
+        Wins over a Recording's own.
+    what : str
+        Names the caller in the message (``"grasp_input"``, a file name).
+    within_sensor : bool
+        Also check that every event lies inside the sensor (a sensor size is then needed).
+
+    Returns
+    -------
+    (events, sensor_size)
+        The bare array, and ``sensor_size`` or the Recording's (None for a bare array without one).
+
+    Raises
+    ------
+    FormatError
+        Not a 1-D :data:`EVENT_DTYPE` array nor a Recording.
+    CorruptDataError
+        ``within_sensor`` and an event lies outside the sensor (the message names the first).
+
+    >>> check_events(np.zeros(3), what="roi_frame")
+    Traceback (most recent call last):
+    dvsgrasp.errors.FormatError: roi_frame: expected an event array (EVENT_DTYPE) or a Recording, got float64
+    """
+    if isinstance(events, Recording):
+        sensor_size = sensor_size if sensor_size is not None else events.sensor_size
+        events = events.events
+    if not isinstance(events, np.ndarray) or events.dtype != EVENT_DTYPE or events.ndim != 1:
+        got = getattr(events, "dtype", type(events).__name__)
+        raise FormatError(f"{what}: expected an event array (EVENT_DTYPE) or a Recording, got {got}")
+    if within_sensor:
+        if sensor_size is None:
+            raise ValueError(f"{what}: a sensor size is needed to check the coordinates")
+        check_within_sensor(events, sensor_size, what)
+    return events, sensor_size
+
+
+def check_within_sensor(events: np.ndarray, sensor_size: tuple[int, int], what: str = "events",
+                        first_index: int = 0) -> None:
+    """Raise :class:`CorruptDataError` naming the first event outside ``[0, width) × [0, height)`` (its index
+    counted from ``first_index``: the position of ``events[0]`` in its file)."""
+    if len(events) == 0:
+        return
+    w, h = (int(v) for v in sensor_size)
+    x, y = events["x"], events["y"]
+    if x.min() < 0 or y.min() < 0 or x.max() >= w or y.max() >= h:  # the cheap test first: it passes per window
+        i = int(np.argmax((x < 0) | (x >= w) | (y < 0) | (y >= h)))
+        raise CorruptDataError(f"{what}: event {first_index + i} at (x={int(x[i])}, y={int(y[i])}) lies outside "
+                               f"the {w}x{h} sensor")
+
+
 def empty_events(n: int = 0) -> np.ndarray:
     """A zeroed event array of length ``n``."""
     return np.zeros(n, dtype=EVENT_DTYPE)
@@ -116,28 +175,17 @@ def validate_events(
     EventOrderError
         A timestamp is smaller than the one before it (the message names the event).
     """
-    if not isinstance(events, np.ndarray) or events.dtype != EVENT_DTYPE:
-        raise FormatError(f"{source}: expected an array of dtype {EVENT_DTYPE}, got {getattr(events, 'dtype', type(events))}")
-    if len(events) == 0:
+    ev, _ = check_events(events, sensor_size, what=source, within_sensor=sensor_size is not None)
+    if len(ev) == 0:
         return events
-    if sensor_size is not None:
-        w, h = sensor_size
-        bad = (events["x"] < 0) | (events["x"] >= w) | (events["y"] < 0) | (events["y"] >= h)
-        if bad.any():
-            i = int(np.argmax(bad))
-            raise CorruptDataError(
-                f"{source}: event {i} at (x={events['x'][i]}, y={events['y'][i]}) lies outside the {w}x{h} sensor"
-            )
-    badp = (events["p"] != 0) & (events["p"] != 1)
+    badp = (ev["p"] != 0) & (ev["p"] != 1)
     if badp.any():
         i = int(np.argmax(badp))
-        raise CorruptDataError(f"{source}: event {i} has polarity {events['p'][i]}, expected 0 (OFF) or 1 (ON)")
-    back = np.diff(events["t"]) < 0
+        raise CorruptDataError(f"{source}: event {i} has polarity {ev['p'][i]}, expected 0 (OFF) or 1 (ON)")
+    back = np.diff(ev["t"]) < 0
     if back.any():
         i = int(np.argmax(back)) + 1
-        raise EventOrderError(
-            f"{source}: timestamps go backwards at event {i} ({events['t'][i - 1]} -> {events['t'][i]} µs)"
-        )
+        raise EventOrderError(f"{source}: timestamps go backwards at event {i} ({ev['t'][i - 1]} -> {ev['t'][i]} µs)")
     return events
 
 

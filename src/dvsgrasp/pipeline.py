@@ -24,7 +24,7 @@ from typing import Any, Callable, Iterable, Iterator, Sequence
 
 import numpy as np
 
-from .events import EVENT_DTYPE, Recording
+from .events import EVENT_DTYPE, Recording, check_events
 from .hand import HandController
 
 __all__ = [
@@ -419,10 +419,7 @@ class Pipeline:
 
         When a command issues, the hand (if any) receives ``rotate_wrist`` then ``set_grasp`` before this returns.
         """
-        if isinstance(events, Recording):
-            events = events.events
-        if events.dtype != EVENT_DTYPE:
-            raise TypeError(f"Pipeline.feed expects EVENT_DTYPE events, got {events.dtype}")
+        events, _ = check_events(events, what="Pipeline.feed")
         self.stats.received += len(events)
         events = self._valid(events)
         n = self.config.n_events

@@ -33,8 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import FormatError
-from .events import EVENT_DTYPE, Recording
+from .events import check_events
 
 __all__ = ["RoiFrame", "roi_frame", "roi_box", "DEFAULT_ROI_SIZE", "DEFAULT_ROI_FRACTION"]
 
@@ -166,9 +165,7 @@ def roi_frame(
     FormatError
         ``events`` is not an event array.
     """
-    ev = events.events if isinstance(events, Recording) else events
-    if not isinstance(ev, np.ndarray) or ev.dtype != EVENT_DTYPE:
-        raise FormatError(f"expected an event array of dtype {EVENT_DTYPE}, got {getattr(ev, 'dtype', type(ev))}")
+    ev, _ = check_events(events, what="roi_frame")
     if len(ev) == 0:
         raise ValueError("roi_frame needs at least one event")
     if size < 2:

@@ -16,7 +16,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from .errors import FormatError
-from .events import EVENT_DTYPE, Recording
+from .events import Recording, check_events
 
 __all__ = ["ON_RGB", "OFF_RGB", "event_frame_rgb", "event_counts", "save_png", "save_gif", "render_figure"]
 
@@ -32,8 +32,7 @@ def _split(events: Any, sensor_size: tuple[int, int] | None) -> tuple[np.ndarray
         if sensor_size is None:
             raise FormatError("event_frame_rgb: pass sensor_size=(width, height) with a bare event array")
         w, h = sensor_size
-    if not isinstance(events, np.ndarray) or events.dtype.names is None or not {"x", "y", "p"} <= set(events.dtype.names):
-        raise FormatError(f"expected an event array with fields x, y, p (dtype {EVENT_DTYPE}), got {type(events)}")
+    check_events(events, what="event_frame_rgb")
     w, h = int(w), int(h)
     if w <= 0 or h <= 0:
         raise FormatError(f"sensor size must be positive, got {w}x{h}")

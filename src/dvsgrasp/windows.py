@@ -27,8 +27,7 @@ from typing import Any, Iterator
 
 import numpy as np
 
-from .errors import FormatError
-from .events import EVENT_DTYPE, Recording
+from .events import check_events
 
 __all__ = [
     "count_windows",
@@ -52,13 +51,7 @@ _NEVER = np.iinfo(np.int64).min // 4
 
 
 def _events_and_size(events: Any, sensor_size: tuple[int, int] | None) -> tuple[np.ndarray, tuple[int, int] | None]:
-    if isinstance(events, Recording):
-        return events.events, (sensor_size if sensor_size is not None else events.sensor_size)
-    if not isinstance(events, np.ndarray) or events.dtype != EVENT_DTYPE:
-        raise FormatError(
-            f"expected an event array of dtype {EVENT_DTYPE} or a Recording, got {getattr(events, 'dtype', type(events))}"
-        )
-    return events, sensor_size
+    return check_events(events, sensor_size)
 
 
 def count_windows(events: Any, n_events: int = DEFAULT_WINDOW, partial: bool = False) -> Iterator[tuple[int, np.ndarray]]:
@@ -183,9 +176,7 @@ class BackgroundActivityFilter:
         n = len(events)
         if n == 0:
             return np.zeros(0, dtype=bool)
-        w, h = self.sensor_size
-        if events["x"].min() < 0 or events["y"].min() < 0 or events["x"].max() >= w or events["y"].max() >= h:
-            raise ValueError(f"event coordinates outside the {w}x{h} sensor")
+        check_events(events, self.sensor_size, what="BackgroundActivityFilter", within_sensor=True)
         t = events["t"]
         pix = (events["y"].astype(np.int32) + 1) * self._w2 + events["x"] + 1
         # Nine records per event, in stream order: a query at its own pixel, then an emission to each

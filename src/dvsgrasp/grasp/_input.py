@@ -29,7 +29,7 @@ from typing import Iterable
 
 import numpy as np
 
-from ..events import EVENT_DTYPE
+from ..events import check_events
 
 __all__ = ["grasp_input", "grasp_inputs", "INPUT_SIZE"]
 
@@ -101,8 +101,7 @@ def grasp_input(
         ``events`` is not an EVENT_DTYPE array, an event lies outside ``sensor_size``, ``size < 2`` or
         ``roi_fraction`` is not in (0, 1].
     """
-    if not isinstance(events, np.ndarray) or events.dtype != EVENT_DTYPE or events.ndim != 1:
-        raise ValueError(f"events must be a 1-D array of EVENT_DTYPE, got {getattr(events, 'dtype', type(events))}")
+    check_events(events, sensor_size, what="grasp_input", within_sensor=True)
     if size < 2:
         raise ValueError(f"size must be at least 2, got {size}")
     if not 0.0 < roi_fraction <= 1.0:
@@ -115,8 +114,6 @@ def grasp_input(
     x = events["x"].astype(np.float64)
     y = events["y"].astype(np.float64)
     width, height = sensor_size
-    if x.min() < 0 or y.min() < 0 or x.max() >= width or y.max() >= height:
-        raise ValueError(f"events lie outside the {width}×{height} sensor")
 
     dx = x - x.mean()
     dy = y - y.mean()

@@ -34,7 +34,7 @@ from typing import Any, BinaryIO, Iterator
 import numpy as np
 
 from ..errors import CorruptDataError, FormatError
-from ..events import EVENT_DTYPE, Recording
+from ..events import EVENT_DTYPE, Recording, check_events
 from ._common import decode_header_line, check_bounds, read_whole_records, warn_truncated
 
 __all__ = ["MAGIC", "read", "iter_chunks", "write", "parse_header", "Aedat2Writer"]
@@ -435,8 +435,7 @@ class Aedat2Writer:
         self.n_events = 0
 
     def write(self, events: np.ndarray) -> None:
-        if events.dtype != EVENT_DTYPE:
-            raise FormatError(f"{self.path}: expected events of dtype {EVENT_DTYPE}, got {events.dtype}")
+        check_events(events, what=self.path)
         if len(events) == 0:
             return
         check_bounds(events, 128, 128, self.path + " (AEDAT 2.0 DVS128 writer)", self.n_events)

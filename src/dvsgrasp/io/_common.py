@@ -8,7 +8,7 @@ from typing import Iterator, Any
 import numpy as np
 
 from ..errors import CorruptDataError, EventOrderError, TruncatedDataWarning
-from ..events import Recording
+from ..events import Recording, check_within_sensor
 
 __all__ = [
     "FATAL",
@@ -108,17 +108,7 @@ def check_order(t: np.ndarray, path: str, first_index: int = 0, previous: int | 
 
 def check_bounds(events: np.ndarray, width: int, height: int, path: str, first_index: int = 0) -> None:
     """Raise :class:`CorruptDataError` naming the first event outside ``[0, width) × [0, height)``."""
-    if len(events) == 0:
-        return
-    x = events["x"]
-    y = events["y"]
-    bad = (x < 0) | (x >= width) | (y < 0) | (y >= height)
-    if bad.any():
-        i = int(np.argmax(bad))
-        raise CorruptDataError(
-            f"{path}: event {first_index + i} at (x={int(x[i])}, y={int(y[i])}) lies outside the "
-            f"{width}x{height} sensor"
-        )
+    check_within_sensor(events, (width, height), path, first_index)
 
 
 def slice_chunks(recording: Recording, chunk_events: int) -> Iterator[Recording]:

@@ -34,8 +34,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ..errors import FormatError
-from ..events import EVENT_DTYPE, Recording, make_events  # noqa: F401 (make_events: the doctest)
+from ..events import Recording, check_events, make_events  # noqa: F401 (make_events: the doctest)
 from ..roi import DEFAULT_ROI_FRACTION, DEFAULT_ROI_SIZE, roi_frame
 from ..windows import BackgroundActivityFilter, background_activity_filter
 from ._pca import pca_axis
@@ -229,11 +228,7 @@ def estimate_orientation(
         raise TypeError(f"estimate_orientation() got unexpected option(s) {sorted(unknown)}")
     if isinstance(events, Recording):
         sensor_size = events.sensor_size
-        ev = events.events
-    else:
-        ev = events
-    if not isinstance(ev, np.ndarray) or ev.dtype != EVENT_DTYPE:
-        raise FormatError(f"expected an event array of dtype {EVENT_DTYPE} or a Recording, got {getattr(ev, 'dtype', type(ev))}")
+    ev, _ = check_events(events, what="estimate_orientation")
     n_events = len(ev)
     if n_events == 0:
         return _unreliable(method, n_events, "empty window")
