@@ -27,7 +27,7 @@ def tiny_benchmark(tmp_path_factory):
             name = f"{cls}/{cls}_r{int(angle):+03d}.aedat"
             write_events(root / name, Recording(ev, 128, 128))
             rows.append({"file": name, "class": cls, "instance": 0, "pose": "front", "rotation_deg": angle,
-                         "axis_deg": angle, "grasps": ["pinch"], "split": "seen"})
+                         "axis_deg": angle})  # grasps and split: read_manifest derives them from Table I
     with open(root / "manifest.jsonl", "w") as f:
         f.writelines(json.dumps(r) + "\n" for r in rows)
     return root

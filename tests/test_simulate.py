@@ -270,3 +270,30 @@ def test_simulating_only_the_pixels_that_can_change_loses_nothing():
     a = sum(event_counts(fast.events, (W, H))).astype(float).ravel()
     b = sum(event_counts(full.events, (W, H))).astype(float).ravel()
     assert np.corrcoef(a, b)[0, 1] > 0.999
+
+
+def test_read_manifest_derives_grasps_and_split_from_table_i_and_refuses_what_disagrees(tmp_path):
+    import json
+
+    from dvsgrasp.errors import CorruptDataError
+
+    base = {"file": "a.aedat", "class": "fork", "instance": 0, "pose": "front", "axis_deg": 10.0}
+
+    def write(*rows, raw=None):
+        (tmp_path / "manifest.jsonl").write_text(raw if raw is not None else "".join(json.dumps(r) + "\n" for r in rows))
+        return read_manifest(tmp_path)
+
+    (row,) = write(base)
+    assert row["grasps"] == ["pinch", "tripod"] and row["split"] == "unseen"  # Table I, the paper's unseen five
+    assert write({**base, "class": "can"})[0] == {**base, "class": "can", "grasps": ["power", "tripod"], "split": "seen"}
+    for bad, message in (({**base, "grasps": ["power"]}, "disagree with Table I"),
+                         ({**base, "split": "seen"}, "split 'seen' disagrees"),
+                         ({**base, "class": "teapot"}, "not in Table I"),
+                         ({**base, "pose": "side"}, "pose 'side'"),
+                         ({k: v for k, v in base.items() if k != "axis_deg"}, "lacks axis_deg")):
+        with pytest.raises(CorruptDataError, match=message):
+            write(bad)
+    with pytest.raises(CorruptDataError, match="line 1 is not JSON"):
+        write(raw="{not json\n")
+    with pytest.raises(CorruptDataError, match="no recordings"):
+        write(raw="\n")

@@ -27,7 +27,7 @@ from ..grasp._dataset import GraspData, load_grasp_data
 from ..grasp._knn import KnnGraspModel
 from ..grasp._metrics import calibration_curve, constant_scores, decision_confusion, exact_set_ceiling, grasp_metrics
 from ..grasp._onnx import default_model_dir, load_model
-from ..grasp._taxonomy import CLASSES, GRASPS, TABLE_I, UNSEEN_CLASSES
+from ..taxonomy import CLASSES, GRASPS, TABLE_I, UNSEEN_CLASSES
 from ._tables import _md_table, _pct, _write_csv
 
 __all__ = ["evaluate_grasp", "grasp_report_section", "PAPER_TABLE_III"]

@@ -29,7 +29,7 @@ from ._metrics import (
     per_head_balanced_accuracy,
 )
 from ._onnx import CLASSIFIERS, OnnxGraspModel, default_model_dir, load_model, read_metadata
-from ._taxonomy import (
+from ..taxonomy import (
     CLASSES,
     GRASPS,
     SEEN_CLASSES,

@@ -6,7 +6,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ._taxonomy import GRASPS
+from ..taxonomy import GRASPS
 
 __all__ = ["GraspModel", "as_input_batch"]
 

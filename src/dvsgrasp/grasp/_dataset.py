@@ -23,56 +23,19 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ..errors import CorruptDataError, DvsGraspError, FormatError
+from ..errors import DvsGraspError, FormatError
 from ._input import INPUT_SIZE
-from ._taxonomy import TABLE_I, UNSEEN_CLASSES, grasp_targets
+from ..taxonomy import UNSEEN_CLASSES, grasp_targets
 
-__all__ = ["GraspData", "read_manifest", "manifest_sha256", "load_grasp_data", "ORIENTATIONS"]
+__all__ = ["GraspData", "manifest_sha256", "load_grasp_data", "ORIENTATIONS"]
 
 #: How the back-rotation angle of each window is obtained: an estimator of the package, or the truth.
 ORIENTATIONS = ("combined", "prst", "paper", "pca", "truth")
-
-_REQUIRED = ("file", "class", "instance", "pose", "axis_deg")
 
 
 def manifest_sha256(dataset_dir: str | Path) -> str:
     """SHA-256 (hex) of ``manifest.jsonl``'s bytes."""
     return hashlib.sha256((Path(dataset_dir) / "manifest.jsonl").read_bytes()).hexdigest()
-
-
-def read_manifest(dataset_dir: str | Path) -> list[dict[str, Any]]:
-    """The recordings of a benchmark directory, one dict per ``manifest.jsonl`` line.
-
-    Raises
-    ------
-    FileNotFoundError
-        ``manifest.jsonl`` is missing (the benchmark is not built, or not finished: it is written last).
-    CorruptDataError
-        A line is not JSON, lacks a required field, or names a class that is not in Table I.
-    """
-    path = Path(dataset_dir) / "manifest.jsonl"
-    rows = []
-    with open(path) as f:
-        for i, line in enumerate(f, 1):
-            if not line.strip():
-                continue
-            try:
-                row = json.loads(line)
-            except json.JSONDecodeError as exc:
-                raise CorruptDataError(f"{path}: line {i} is not JSON ({exc.msg})") from None
-            missing = [k for k in _REQUIRED if k not in row]
-            if missing:
-                raise CorruptDataError(f"{path}: line {i} lacks {', '.join(missing)}")
-            if row["class"] not in TABLE_I:
-                raise CorruptDataError(f"{path}: line {i}: class {row['class']!r} is not in Table I")
-            if "grasps" in row and frozenset(row["grasps"]) != TABLE_I[row["class"]]:
-                raise CorruptDataError(
-                    f"{path}: line {i}: grasps {row['grasps']} disagree with Table I for {row['class']!r}"
-                )
-            rows.append(row)
-    if not rows:
-        raise CorruptDataError(f"{path}: no recordings listed")
-    return rows
 
 
 @dataclass
@@ -243,6 +206,8 @@ def load_grasp_data(
         The manifest or a recording is malformed.
     """
     dataset_dir = Path(dataset_dir)
+    from ..simulate._dataset import read_manifest
+
     rows = read_manifest(dataset_dir)
     digest = manifest_sha256(dataset_dir)
     params = {"orientation": orientation, "window": int(window), "size": int(size), "roi_fraction": 0.98, "noise_filter": bool(noise_filter), "scale": scale}

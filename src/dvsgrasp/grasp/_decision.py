@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from ._taxonomy import GRASPS
+from ..taxonomy import GRASPS
 
 __all__ = ["DECISION_RULES", "DEFAULT_RULE", "decide", "rule_scores"]
 

@@ -23,7 +23,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from ._decision import decide
-from ._taxonomy import GRASPS, grasp_index, grasp_targets, paper_rule_correct
+from ..taxonomy import GRASPS, grasp_index, grasp_targets, paper_rule_correct
 
 __all__ = [
     "paper_rule_accuracy",

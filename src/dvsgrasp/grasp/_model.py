@@ -29,7 +29,7 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
-from ._taxonomy import GRASPS
+from ..taxonomy import GRASPS
 
 __all__ = ["DEFAULT_ARCH", "build_network", "merge_members", "network_from_state", "onnx_graph", "export_onnx"]
 

@@ -20,7 +20,7 @@ import numpy as np
 from ..errors import ModelError
 from ._base import GraspModel, as_input_batch
 from ._knn import KnnGraspModel
-from ._taxonomy import GRASPS
+from ..taxonomy import GRASPS
 
 __all__ = ["OnnxGraspModel", "load_model", "default_model_dir", "read_metadata", "MODEL_FORMAT", "CLASSIFIERS"]
 

@@ -33,7 +33,7 @@ from ..errors import DvsGraspError, ModelError
 from ._dataset import GraspData, load_grasp_data
 from ._model import DEFAULT_ARCH, build_network, export_onnx, network_from_state
 from ._onnx import MODEL_FORMAT, read_metadata
-from ._taxonomy import GRASPS, SEEN_CLASSES, UNSEEN_CLASSES, grasp_targets
+from ..taxonomy import GRASPS, SEEN_CLASSES, UNSEEN_CLASSES, grasp_targets
 
 __all__ = ["PROTOCOLS", "class_folds", "split_windows", "train_network", "train_model", "export_model", "load_network", "DEFAULT_TRAINING"]
 

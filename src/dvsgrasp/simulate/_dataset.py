@@ -33,7 +33,7 @@ from ._objects import CLASSES, GRASPS_BY_CLASS, POSES, UNSEEN_CLASSES, render_ob
 from ._scene import MotionConfig, simulate_recording, wrap_angle
 from ._sensor import SensorConfig
 
-__all__ = ["build_benchmark", "rotations", "read_manifest", "read_target_events", "save_contact_sheet", "MANIFEST",
+__all__ = ["build_benchmark", "rotations", "read_manifest", "MANIFEST_FIELDS", "read_target_events", "save_contact_sheet", "MANIFEST",
            "WINDOW_EVENTS", "TARGET_SUFFIX"]
 
 MANIFEST = "manifest.jsonl"
@@ -294,19 +294,59 @@ def build_benchmark(
     return rows
 
 
+#: The fields every manifest row must have; ``grasps`` and ``split`` are derived from Table I when absent.
+MANIFEST_FIELDS = ("file", "class", "instance", "pose", "axis_deg")
+
+
 def read_manifest(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
-    """The rows of a benchmark's ``manifest.jsonl`` (give the file or its folder).
+    """The rows of a benchmark's ``manifest.jsonl`` (give the file or its folder), checked against Table I.
+
+    Every row must name its ``file``, ``class`` (a Table I class), ``instance``, ``pose`` (front or back) and
+    ``axis_deg``. Its ``grasps`` (the class's Table I set, in :data:`~dvsgrasp.taxonomy.GRASPS` order) and ``split``
+    (``"unseen"`` for the paper's five unseen classes, else ``"seen"``) are filled in when absent and must agree
+    with Table I when present, so that a manifest written by hand or by another version cannot disagree with it.
 
     Raises
     ------
     FileNotFoundError
-        No manifest: the benchmark was not built there, or its build has not finished.
+        No manifest: the benchmark was not built there, or its build has not finished (it is written last).
+    CorruptDataError
+        A line is not JSON, lacks a field, names a class not in Table I or a pose not front/back, or states
+        grasps or a split that disagree with Table I; or the manifest lists no recording.
     """
+    from ..errors import CorruptDataError
+    from ..taxonomy import GRASPS, TABLE_I, UNSEEN_CLASSES
+
     p = Path(path)
     if p.is_dir():
         p = p / MANIFEST
+    rows = []
     with open(p) as f:
-        return [json.loads(line) for line in f if line.strip()]
+        for i, line in enumerate(f, 1):
+            if not line.strip():
+                continue
+            try:
+                row = json.loads(line)
+            except json.JSONDecodeError as exc:
+                raise CorruptDataError(f"{p}: line {i} is not JSON ({exc.msg})") from None
+            missing = [k for k in MANIFEST_FIELDS if k not in row]
+            if missing:
+                raise CorruptDataError(f"{p}: line {i} lacks {', '.join(missing)}")
+            cls = row["class"]
+            if cls not in TABLE_I:
+                raise CorruptDataError(f"{p}: line {i}: class {cls!r} is not in Table I")
+            if row["pose"] not in POSES:
+                raise CorruptDataError(f"{p}: line {i}: pose {row['pose']!r} is not one of {POSES}")
+            grasps = [g for g in GRASPS if g in TABLE_I[cls]]
+            if "grasps" in row and frozenset(row["grasps"]) != TABLE_I[cls]:
+                raise CorruptDataError(f"{p}: line {i}: grasps {row['grasps']} disagree with Table I for {cls!r}")
+            split = "unseen" if cls in UNSEEN_CLASSES else "seen"
+            if "split" in row and row["split"] != split:
+                raise CorruptDataError(f"{p}: line {i}: split {row['split']!r} disagrees with the paper's for {cls!r}")
+            rows.append({**row, "grasps": row.get("grasps", grasps), "split": split})
+    if not rows:
+        raise CorruptDataError(f"{p}: no recordings listed")
+    return rows
 
 
 def save_contact_sheet(

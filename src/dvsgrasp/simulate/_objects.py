@@ -24,7 +24,7 @@ from typing import Callable
 import numpy as np
 from scipy import ndimage
 
-from ..grasp._taxonomy import CLASSES as _TABLE_I_CLASSES, TABLE_I, UNSEEN_CLASSES as _UNSEEN
+from ..taxonomy import CLASSES as _TABLE_I_CLASSES, TABLE_I, UNSEEN_CLASSES as _UNSEEN
 
 __all__ = [
     "CLASSES",

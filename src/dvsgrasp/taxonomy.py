@@ -10,6 +10,10 @@ The paper's correctness rule: a decision (one grasp type, the arg-max of the thr
 correct when it is *one of* the object's assigned types. Because every unseen class has ``tripod``
 among its types, a constant "always tripod" answer is 100 % correct on the unseen column under
 that rule; the set metrics in :mod:`dvsgrasp.grasp._metrics` are the ones it cannot game.
+
+This module sits at the bottom of the package (it imports numpy only): the simulator, which draws the classes,
+the benchmark's manifest reader, which derives each recording's grasps and split from it, the grasp package and the
+evaluation all import it. :mod:`dvsgrasp.grasp` re-exports its names.
 """
 
 from __future__ import annotations
