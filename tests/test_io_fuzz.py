@@ -144,3 +144,22 @@ def test_mutated_real_files(name, data):
         pytest.skip(f"real recordings not found at {REAL_DIR}")
     fmt, seed = REAL_SEEDS[name]
     _check(data.draw(_mutations(seed)), fmt, EXT[fmt])
+
+
+def test_an_npz_member_flagged_encrypted_is_corrupt_data(tmp_path):
+    """Found by the fuzzer: a flipped flag bit makes zipfile ask for a password (RuntimeError), which must not escape."""
+    from dvsgrasp.errors import CorruptDataError
+    from dvsgrasp.events import Recording, make_events
+    from dvsgrasp.io import read_events, write_events
+
+    path = tmp_path / "enc.npz"
+    write_events(path, Recording(make_events([0, 1, 2], [1, 2, 3], [1, 2, 3], [1, 0, 1]), 128, 128), format="npz")
+    b = bytearray(path.read_bytes())
+    for sig, flag in ((b"PK\x03\x04", 6), (b"PK\x01\x02", 8)):  # local and central headers: bit 0 = encrypted
+        i = b.find(sig)
+        while i >= 0:
+            b[i + flag] |= 1
+            i = b.find(sig, i + 4)
+    path.write_bytes(bytes(b))
+    with pytest.raises(CorruptDataError, match="encrypted"):
+        read_events(path)

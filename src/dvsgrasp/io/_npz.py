@@ -30,6 +30,12 @@ _ALIASES = {
 }
 
 
+# What a damaged archive trips in zipfile, zlib or numpy, wherever it is first touched. RuntimeError: zipfile's
+# answer to a member whose (flipped) flag bit says it is encrypted.
+_DAMAGE = (zipfile.BadZipFile, zlib.error, OSError, EOFError, ValueError, KeyError, TypeError, NotImplementedError,
+           struct.error, IndexError, SyntaxError, UnicodeDecodeError, RuntimeError)
+
+
 def _open(path: str) -> zipfile.ZipFile:
     try:
         return zipfile.ZipFile(path)
@@ -52,7 +58,7 @@ class _Column:
                 shape, fortran, dtype = np.lib.format.read_array_header_1_0(self.f)
             else:
                 shape, fortran, dtype = np.lib.format.read_array_header_2_0(self.f)
-        except (ValueError, OSError, EOFError, zipfile.BadZipFile, KeyError, TypeError) as exc:
+        except _DAMAGE as exc:
             raise CorruptDataError(f"{path}: member {member!r} is not a valid .npy array: {one_line(exc)}") from None
         if dtype.hasobject:
             raise FormatError(f"{path}: member {member!r} holds Python objects; expected numbers")
@@ -66,7 +72,7 @@ class _Column:
         nbytes = count * self.dtype.itemsize
         try:
             buf = self.f.read(nbytes)
-        except (zipfile.BadZipFile, OSError, EOFError, ValueError) as exc:
+        except _DAMAGE as exc:
             raise CorruptDataError(f"{self.path}: member {self.member!r} cannot be read: {one_line(exc)}") from None
         if len(buf) < nbytes:
             raise CorruptDataError(
@@ -122,8 +128,6 @@ def _sensor(zf: zipfile.ZipFile, names: list[str], path: str) -> tuple[int, int]
     return None
 
 
-_DAMAGE = (zipfile.BadZipFile, zlib.error, OSError, EOFError, ValueError, KeyError, TypeError, NotImplementedError,
-           struct.error, IndexError, SyntaxError, UnicodeDecodeError)
 
 
 def iter_chunks(path: str, chunk_events: int) -> Iterator[Recording]:
@@ -131,7 +135,7 @@ def iter_chunks(path: str, chunk_events: int) -> Iterator[Recording]:
         yield from _iter_chunks(path, chunk_events)
     except (DvsGraspError, FileNotFoundError):
         raise
-    except _DAMAGE as exc:  # a damaged archive trips zipfile/zlib/numpy wherever it is first touched
+    except _DAMAGE as exc:
         raise CorruptDataError(f"{path}: damaged .npz archive: {one_line(exc)}") from None
 
 
