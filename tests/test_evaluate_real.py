@@ -62,6 +62,13 @@ def test_real_results_score_labelled_windows_only(labelled, tmp_path):
     assert "bar.aedat" in md and "80.00" in md and "equivariance" in md
 
 
+def test_real_results_are_the_same_on_two_processes(labelled, tmp_path):
+    label_path, rec_path = labelled
+    serial = real_results([label_path, rec_path], data_dir=tmp_path, methods=("pca",), angles=(30.0,))
+    pooled = real_results([label_path, rec_path], data_dir=tmp_path, methods=("pca",), angles=(30.0,), workers=2)
+    assert pooled == serial and len(serial["files"]) == 2
+
+
 def test_a_changed_recording_is_refused(labelled, tmp_path, capsys):
     label_path, rec_path = labelled
     rec_path.write_bytes(rec_path.read_bytes()[:-8])  # one event fewer: another file

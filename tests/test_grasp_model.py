@@ -311,3 +311,12 @@ def test_the_zoom_augmentation_spans_its_sizes_and_leaves_the_default_stream_alo
     # a zoom of 2**u, u in [-1, 1], scales the area by 4**(-u): between a quarter and four times, both ends reached
     assert area.min() >= 256 / 4 * 0.9 and area.max() <= 256 * 4 * 1.1
     assert area.min() < 256 / 2 and area.max() > 256 * 2
+
+
+def test_the_grasp_inputs_are_the_same_built_on_two_processes(tiny, tmp_path):
+    root = tiny[0]
+    serial = load_grasp_data(root, orientation="prst", progress=False, cache_dir=tmp_path / "a")
+    pooled = load_grasp_data(root, orientation="prst", progress=False, cache_dir=tmp_path / "b", workers=2)
+    for name in ("inputs", "classes", "instances", "recordings", "windows", "angle_deg", "reliable"):
+        np.testing.assert_array_equal(getattr(serial, name), getattr(pooled, name))
+    assert len(serial) > 0

@@ -75,7 +75,8 @@ def _real(args: argparse.Namespace, report: Path) -> Any:
     """Every orientation method, the grasp heads and the pipeline on real recordings; returns the report section."""
     from ..evaluate._real import real_report_section, real_results, write_real_report
 
-    res = real_results(args.real, model_dir=args.model, data_dir=args.data, layout=layout_kwargs(args))
+    res = real_results(args.real, model_dir=args.model, data_dir=args.data, layout=layout_kwargs(args),
+                       scheduler=args.scheduler, workers=args.workers)
     figures = write_real_report(res, report)
     for f in res["files"]:
         o = f["orientation"]
@@ -99,7 +100,8 @@ def _table_iii(args: argparse.Namespace, report: Path) -> Any:
     """Table III (CNN3 vs k-NN vs always-tripod, seen / unseen), set metrics, calibration; returns the section."""
     from ..evaluate import evaluate_grasp, grasp_report_section
 
-    res = evaluate_grasp(args.dataset, report, model_dir=args.model, progress=not args.no_progress)
+    res = evaluate_grasp(args.dataset, report, model_dir=args.model, progress=not args.no_progress,
+                         scheduler=args.scheduler, workers=args.workers)
     m = res["metrics"]
     print(f"Table III (paper's rule): CNN3 seen {100 * m['seen']['CNN3']['paper_rule']:.2f} %, unseen "
           f"{100 * m['unseen']['CNN3']['paper_rule']:.2f} %; k-NN (k=2) {100 * m['seen']['k-NN (k=2)']['paper_rule']:.2f} / "
@@ -116,7 +118,8 @@ def _decisions(args: argparse.Namespace, report: Path) -> Any:
     """The pipeline's abstention trade-off (commands issued vs wrong commands); returns the section."""
     from ..evaluate import decisions_report_section, evaluate_decisions
 
-    res = evaluate_decisions(args.dataset, report, model_dir=args.model, progress=not args.no_progress)
+    res = evaluate_decisions(args.dataset, report, model_dir=args.model, progress=not args.no_progress,
+                             scheduler=args.scheduler, workers=args.workers)
     for split, r in res["at_defaults"].items():
         print(f"decisions ({split}, defaults): {100 * r['issued_rate']:.1f} % of {r['approaches']} approaches got a "
               f"command, {100 * r['wrong_rate']:.2f} % of those wrong -> {report / 'decisions.md'}")

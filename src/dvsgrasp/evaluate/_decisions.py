@@ -23,6 +23,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from ._tables import worker_model
+
 
 __all__ = ["held_out_rows", "approach_windows", "sweep_fusion", "evaluate_decisions", "decisions_report_section"]
 
@@ -58,21 +60,31 @@ def held_out_rows(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     return [r for r in rows if r["split"] == "unseen" or int(r["instance"]) == top.get(r["class"])]
 
 
-def approach_windows(dataset_dir: str | Path, rows: Sequence[dict[str, Any]], model: Any, config: Any,
-                     progress: bool = True) -> list[list[Any]]:
-    """Each recording's window decisions (the pipeline run once per recording, no hand)."""
-    from tqdm import tqdm
-
+def _approach(task: tuple[str, str | None, Any]) -> list[Any]:
+    """One recording's window decisions: the pipeline run over it once (no hand). A task of :func:`map_tasks`."""
     from ..io import iter_chunks
     from ..pipeline import Pipeline
 
-    out = []
-    for r in tqdm(rows, desc="pipeline over held-out recordings", disable=not progress, unit="rec"):
-        chunks = iter_chunks(Path(dataset_dir) / r["file"])
-        first = next(chunks)
-        pipe = Pipeline(first.sensor_size, config, model=model)
-        out.append(list(pipe.feed(first)) + [w for c in chunks for w in pipe.feed(c)])
-    return out
+    path, model_dir, config = task
+    chunks = iter_chunks(path)
+    first = next(chunks)
+    pipe = Pipeline(first.sensor_size, config, model=worker_model(model_dir))
+    return list(pipe.feed(first)) + [w for c in chunks for w in pipe.feed(c)]
+
+
+def approach_windows(dataset_dir: str | Path, rows: Sequence[dict[str, Any]], model_dir: str | Path | None,
+                     config: Any, progress: bool = True, scheduler: str = "processes",
+                     workers: int = 1) -> list[list[Any]]:
+    """Each recording's window decisions, one task per recording (:func:`dvsgrasp.executor.map_tasks`: the same
+    decisions whatever runs them)."""
+    from tqdm import tqdm
+
+    from ..executor import map_tasks
+
+    md = None if model_dir is None else str(model_dir)
+    tasks = [(str(Path(dataset_dir) / r["file"]), md, config) for r in rows]
+    return list(tqdm(map_tasks(_approach, tasks, scheduler, workers), total=len(tasks),
+                     desc="pipeline over held-out recordings", disable=not progress, unit="rec"))
 
 
 def _wrong(decision: Any, row: dict[str, Any]) -> tuple[bool, bool]:
@@ -153,18 +165,18 @@ def choose_default(results: Sequence[dict[str, Any]], split: str = "seen", max_w
 
 
 def evaluate_decisions(dataset_dir: str | Path, report_dir: str | Path, model_dir: str | Path | None = None,
-                       max_wrong: float = 0.01, progress: bool = True) -> dict[str, Any]:
-    """Run the trade-off on a benchmark; write ``decisions.csv``, ``decisions.md``, ``decisions.json`` and
-    ``decisions.png`` into ``report_dir``; return the numbers."""
-    from ..grasp import load_model
+                       max_wrong: float = 0.01, progress: bool = True, scheduler: str = "processes",
+                       workers: int = 1) -> dict[str, Any]:
+    """Run the trade-off on a benchmark; write ``decisions.csv``, ``decisions.md``, ``decisions.json``,
+    ``decisions.png`` and ``time_to_command.png`` into ``report_dir``; return the numbers. ``scheduler`` and
+    ``workers``: where the pipeline runs over the recordings (:func:`dvsgrasp.executor.map_tasks`)."""
     from ..pipeline import PipelineConfig
     from ..simulate import read_manifest
 
     report = Path(report_dir)
     rows = held_out_rows(read_manifest(Path(dataset_dir) / "manifest.jsonl"))
-    model = load_model(model_dir)
     base = PipelineConfig()
-    windows = approach_windows(dataset_dir, rows, model, base, progress)
+    windows = approach_windows(dataset_dir, rows, model_dir, base, progress, scheduler, workers)
     # A choice that is not reported on the approaches it was made on: the seen held-out instance's front pose
     # chooses, its back pose and the unseen classes report.
     vsplits = [(VALIDATION if r["pose"] == "front" else SEEN_TEST) if r["split"] == "seen" else r["split"]

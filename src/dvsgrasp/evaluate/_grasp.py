@@ -112,6 +112,8 @@ def evaluate_grasp(
     cache_dir: str | Path | None = None,
     progress: bool = True,
     data: GraspData | None = None,
+    scheduler: str = "processes",
+    workers: int = 1,
 ) -> dict[str, Any]:
     """Compute Table III and the set metrics for a model on a benchmark; write them into ``report_dir``.
 
@@ -126,6 +128,8 @@ def evaluate_grasp(
         of the inputs and the seen-class split.
     ks : sequence of int
         The k-NN neighbour counts to report (k = 2 is the one in Table III).
+    scheduler, workers
+        Where the grasp inputs are built when they are not cached (:func:`dvsgrasp.executor.map_tasks`).
 
     Returns
     -------
@@ -143,6 +147,7 @@ def evaluate_grasp(
         data = load_grasp_data(
             dataset_dir, orientation=orientation, size=cnn.input_size, cache_dir=cache_dir, progress=progress,
             scale=meta.get("input", {}).get("scale", "sensor"), noise_filter=meta.get("input", {}).get("noise_filter", True),
+            scheduler=scheduler, workers=workers,
         )
     warnings: list[str] = []
     trained_on = meta.get("dataset", {}).get("manifest_sha256")

@@ -33,7 +33,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ._tables import _md_table, _pct
+from ._tables import _md_table, _pct, worker_model
 
 __all__ = ["EQUIVARIANCE_ANGLES", "real_results", "write_real_report", "real_report_section", "rotate_events",
            "real_inputs"]
@@ -199,6 +199,11 @@ def _file_results(item: dict[str, Any], model: Any, methods: Sequence[str], n_ev
     return res
 
 
+def _file_task(task: tuple[Any, ...]) -> dict[str, Any]:
+    item, model_dir, methods, n_events, layout, angles = task
+    return _file_results(item, worker_model(model_dir), methods, n_events, layout, angles)
+
+
 def real_results(
     paths: Sequence[str | os.PathLike[str]],
     model_dir: str | os.PathLike[str] | None = None,
@@ -208,17 +213,21 @@ def real_results(
     layout: dict[str, Any] | None = None,
     methods: Sequence[str] | None = None,
     angles: Sequence[float] = EQUIVARIANCE_ANGLES,
+    scheduler: str = "processes",
+    workers: int = 1,
 ) -> dict[str, Any]:
     """Every real-data number for label files and recordings (module notes). ``layout``: read options for bare
-    ``.npy`` recordings given directly (label files carry their own). Returns ``{"files": [...], "overall": {...}}``.
+    ``.npy`` recordings given directly (label files carry their own). ``scheduler``, ``workers``: where the
+    per-file work runs (:func:`dvsgrasp.executor.map_tasks`; the same numbers for every scheduler). Returns
+    ``{"files": [...], "overall": {...}}``.
     """
-    from ..grasp import load_model
+    from ..executor import map_tasks
     from ..orientation import METHODS
 
     methods = tuple(methods or METHODS)
-    model = load_model(model_dir) if model_dir is not None else load_model()
-    files = [_file_results(item, model, methods, n_events, dict(layout or {}), angles)
-             for item in real_inputs(paths, data_dir)]
+    md = None if model_dir is None else str(model_dir)
+    tasks = [(item, md, methods, n_events, dict(layout or {}), tuple(angles)) for item in real_inputs(paths, data_dir)]
+    files = list(map_tasks(_file_task, tasks, scheduler, workers))
     overall: dict[str, Any] = {"methods": list(methods), "orientation": {}}
     lab = [f for f in files if f.get("n_labelled")]
     for m in methods:

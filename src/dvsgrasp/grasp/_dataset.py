@@ -104,6 +104,43 @@ def _source_hash() -> str:
     return h.hexdigest()[:16]
 
 
+_COLUMNS = ("inputs", "classes", "instances", "poses", "recordings", "windows", "angle_deg", "axis_deg", "reliable")
+
+
+def _recording_inputs(task: tuple[str, int, dict[str, Any], str, int, int, bool, str]) -> dict[str, list[Any]]:
+    """One recording's windows as grasp inputs, through the pipeline's own chain (filter, object selection,
+    orientation, grasp input). A task of :func:`dvsgrasp.executor.map_tasks`."""
+    from ..chain import WindowChain
+    from ..io import read_events
+    from ..windows import count_windows
+
+    path, r, row, orientation, window, size, noise_filter, scale = task
+    truth = orientation == "truth"
+    cols: dict[str, list[Any]] = {k: [] for k in _COLUMNS}
+    rec = read_events(path)
+    chain = WindowChain(rec.sensor_size, "combined" if truth else orientation, noise_filter,
+                        input_kwargs={"size": size, "scale": scale})
+    for k, w in count_windows(rec.events, window):
+        used = chain.filter(w)
+        if len(used) < 2:
+            continue
+        res = chain.after_filter(used, float(row["axis_deg"]) if truth else None, always_input=True)
+        if res.input is None:  # no object in view: the pipeline never shows such a window to the heads
+            continue
+        assert res.orientation is not None
+        angle = float(row["axis_deg"]) if truth else float(res.orientation.angle_deg)
+        cols["reliable"].append(True if truth else bool(res.orientation.reliable))
+        cols["inputs"].append(res.input.astype(np.float16))
+        cols["classes"].append(row["class"])
+        cols["instances"].append(int(row["instance"]))
+        cols["poses"].append(str(row["pose"]))
+        cols["recordings"].append(r)
+        cols["windows"].append(k)
+        cols["angle_deg"].append(angle)
+        cols["axis_deg"].append(float(row["axis_deg"]))
+    return cols
+
+
 def _build(
     dataset_dir: Path,
     rows: Sequence[dict[str, Any]],
@@ -113,42 +150,22 @@ def _build(
     noise_filter: bool,
     scale: str,
     progress: bool,
+    scheduler: str = "processes",
+    workers: int = 1,
 ) -> dict[str, np.ndarray]:
     from tqdm.auto import tqdm
 
-    from ..chain import WindowChain
-    from ..io import read_events
-    from ..windows import count_windows
+    from ..executor import map_tasks
 
     if orientation not in ORIENTATIONS:
         raise ValueError(f"orientation must be one of {ORIENTATIONS}, got {orientation!r}")
-    truth = orientation == "truth"
-    cols: dict[str, list[Any]] = {
-        k: [] for k in ("inputs", "classes", "instances", "poses", "recordings", "windows", "angle_deg", "axis_deg", "reliable")
-    }
-    for r, row in enumerate(tqdm(rows, desc=f"grasp inputs ({orientation})", unit="rec", disable=not progress)):
-        rec = read_events(dataset_dir / row["file"])
-        # The pipeline's own chain (dvsgrasp.chain): filter, object selection, orientation, grasp input.
-        chain = WindowChain(rec.sensor_size, "combined" if truth else orientation, noise_filter,
-                            input_kwargs={"size": size, "scale": scale})
-        for k, w in count_windows(rec.events, window):
-            used = chain.filter(w)
-            if len(used) < 2:
-                continue
-            res = chain.after_filter(used, float(row["axis_deg"]) if truth else None, always_input=True)
-            if res.input is None:  # no object in view: the pipeline never shows such a window to the heads
-                continue
-            assert res.orientation is not None
-            angle = float(row["axis_deg"]) if truth else float(res.orientation.angle_deg)
-            cols["reliable"].append(True if truth else bool(res.orientation.reliable))
-            cols["inputs"].append(res.input.astype(np.float16))
-            cols["classes"].append(row["class"])
-            cols["instances"].append(int(row["instance"]))
-            cols["poses"].append(str(row["pose"]))
-            cols["recordings"].append(r)
-            cols["windows"].append(k)
-            cols["angle_deg"].append(angle)
-            cols["axis_deg"].append(float(row["axis_deg"]))
+    tasks = [(str(dataset_dir / row["file"]), r, row, orientation, window, size, noise_filter, scale)
+             for r, row in enumerate(rows)]
+    cols: dict[str, list[Any]] = {k: [] for k in _COLUMNS}
+    for part in tqdm(map_tasks(_recording_inputs, tasks, scheduler, workers), total=len(tasks),
+                     desc=f"grasp inputs ({orientation})", unit="rec", disable=not progress):
+        for k in _COLUMNS:  # in recording order whatever ran them: the same arrays, the same cache
+            cols[k] += part[k]
     if not cols["classes"]:
         raise DvsGraspError(f"{dataset_dir}: no recording holds a full window of {window} events")
     return {
@@ -173,6 +190,8 @@ def load_grasp_data(
     progress: bool = True,
     noise_filter: bool = True,
     scale: str = "sensor",
+    scheduler: str = "processes",
+    workers: int = 1,
 ) -> GraspData:
     """Every window of the benchmark in ``dataset_dir`` as grasp inputs (built once, then read from the cache).
 
@@ -197,6 +216,9 @@ def load_grasp_data(
         Apply the background-activity filter first, as the pipeline does (default).
     scale : {"roi", "sensor"}
         :func:`grasp_input`'s ``scale``.
+    scheduler, workers
+        Where the per-recording work of a build runs (:func:`dvsgrasp.executor.map_tasks`); the arrays, and so
+        the cache, are the same for every scheduler.
 
     Raises
     ------
@@ -223,7 +245,8 @@ def load_grasp_data(
         except (OSError, ValueError, KeyError):
             arrays = None  # a damaged cache is rebuilt
     if arrays is None:
-        arrays = _build(dataset_dir, rows, orientation, window, size, noise_filter, scale, progress)
+        arrays = _build(dataset_dir, rows, orientation, window, size, noise_filter, scale, progress, scheduler,
+                        workers)
         cache_dir.mkdir(parents=True, exist_ok=True)
         tmp = cache.with_suffix(".tmp.npz")
         np.savez_compressed(tmp, **arrays)
