@@ -64,6 +64,30 @@ def test_the_sequential_rule_from_the_command_line_commands_no_later(pen_file, c
     assert sequential["windows"][-1] <= today["windows"][-1] and sequential["evidence"] >= 18.4
 
 
+def test_run_over_files_on_two_processes_prints_what_a_serial_run_prints(pen_file, tmp_path, capsys):
+    path, _ = pen_file
+    missing = tmp_path / "missing.aedat"
+    files = [str(path), str(missing), str(path)]
+    outs = []
+    for extra in ([], ["--workers", "2"]):
+        code = main(["run", *files, "--json", *extra])
+        out, err = capsys.readouterr()
+        outs.append((code, out, err.count("dvsgrasp: error:")))
+    assert outs[0] == outs[1] and outs[0][0] == 1 and outs[0][2] == 1  # the missing file fails alone, in its place
+    assert main(["run", str(path), "--workers", "2", "--realtime"]) == 1
+    assert "not with --realtime" in capsys.readouterr().err
+    # the library call beneath: the workers drive no hand, the caller sends the command
+    from dvsgrasp.hand import SimulatedHand
+    from dvsgrasp.pipeline import command_hand, run_files
+
+    (r,) = run_files([str(path)], workers=2)
+    hand = SimulatedHand()
+    command_hand(hand, r.decision)
+    assert r.decision.issued and hand.state["grasp"] == r.decision.grasp == "pinch"
+    with pytest.raises(ValueError, match="not live sources"):
+        list(run_files(["camera"]))
+
+
 def test_run_sends_the_command_over_udp(pen_file, capsys):
     path, _ = pen_file
     rx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)

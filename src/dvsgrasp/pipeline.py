@@ -37,6 +37,9 @@ __all__ = [
     "axis_mean",
     "paced",
     "run_file",
+    "run_files",
+    "FileRun",
+    "command_hand",
     "source_chunks",
     "LIVE_PREFIXES",
 ]
@@ -451,8 +454,7 @@ class Pipeline:
         if issued is not None:
             self.commands.append(issued)
             if self.hand is not None:
-                self.hand.rotate_wrist(issued.angle_deg, t_us=issued.t_us)
-                self.hand.set_grasp(issued.grasp, t_us=issued.t_us)
+                command_hand(self.hand, issued)
         return decision
 
     def finish(self) -> Decision:
@@ -517,6 +519,54 @@ def source_chunks(path: str, layout: dict[str, Any] | None = None) -> Any:
     from .io import iter_chunks
 
     return iter_chunks(path, **(layout or {}))
+
+
+def command_hand(hand: HandController, decision: Decision) -> None:
+    """Send an issued command to a hand: ``rotate_wrist`` first, then ``set_grasp`` (the wrist turns before the
+    fingers close)."""
+    hand.rotate_wrist(decision.angle_deg, t_us=decision.t_us)  # type: ignore[arg-type]
+    hand.set_grasp(decision.grasp, t_us=decision.t_us)  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class FileRun:
+    """What :func:`run_files` made of one file: its windows, its final decision and stats, or the error that
+    stopped it (one bad file does not stop the others)."""
+
+    path: str
+    windows: list[WindowDecision]
+    decision: Decision | None
+    stats: StreamStats | None
+    error: str | None = None
+
+
+def _file_task(task: tuple[str, str | None, str, Any, dict[str, Any] | None]) -> FileRun:
+    from .errors import DvsGraspError
+    from .grasp._onnx import worker_model
+
+    path, model_dir, classifier, config, layout = task
+    windows: list[WindowDecision] = []
+    try:
+        decision, stats = run_file(path, worker_model(model_dir, classifier), config, on_window=windows.append,
+                                   layout=layout)
+    except DvsGraspError as exc:
+        return FileRun(path, windows, None, None, str(exc))
+    return FileRun(path, windows, decision, stats)
+
+
+def run_files(paths: Sequence[str], model_dir: str | None = None, classifier: str = "cnn", config: Any = None,
+              layout: dict[str, Any] | None = None, scheduler: str = "processes",
+              workers: int = 1) -> Iterator[FileRun]:
+    """:func:`run_file` over many recorded files (not live sources), one task per file on
+    :func:`dvsgrasp.executor.map_tasks`; the results come in file order, the same for every scheduler. No hand is
+    driven in the workers: send each issued command with :func:`command_hand` where the hand is."""
+    from .executor import map_tasks
+
+    live = [p for p in paths if p.startswith(LIVE_PREFIXES) or p == "camera"]
+    if live:
+        raise ValueError(f"run_files takes recorded files, not live sources: {live[0]}")
+    yield from map_tasks(_file_task, [(str(p), model_dir, classifier, config, layout) for p in paths],
+                         scheduler, workers)
 
 
 def run_file(path: str, model: Any, config: Any, hand: Any = None, realtime: bool = False,

@@ -8,7 +8,8 @@ import sys
 from typing import Any
 
 from ..errors import DvsGraspError
-from ._types import add_layout_args, layout_kwargs, nonnegative_float, positive_float, positive_int, window_size
+from ._types import (add_layout_args, add_scheduler_arg, layout_kwargs, nonnegative_float, positive_float, positive_int,
+                     window_size)
 
 
 def _classifier(kind: str, model_dir: str | None) -> Any:
@@ -70,14 +71,27 @@ def _print_command(file: str, d: Any, as_json: bool) -> None:
               f"{d.windows[0]}-{d.windows[-1]})", flush=True)
 
 
-def cmd_run(args: argparse.Namespace) -> int:
-    from ..hand import SimulatedHand, UdpHand
+def _parallel_runs(args: argparse.Namespace, config: Any, hand: Any) -> Any:
+    """``(path, decision, stats)`` per file from :func:`dvsgrasp.pipeline.run_files`, printing its windows and
+    commanding the hand here (the workers drive none); a failed file yields its error as a string."""
+    from ..pipeline import command_hand, run_files
+
+    _classifier(args.classifier, args.model)  # a bad model directory: one error here, not one per file
+    for r in run_files(args.files, args.model, args.classifier, config, layout_kwargs(args), args.scheduler,
+                       args.workers):
+        if not args.json:
+            print(f"{r.path}:")
+        for w in r.windows:
+            _print_window(r.path, w, args.json)
+        if r.decision is not None and r.decision.issued:
+            command_hand(hand, r.decision)
+        yield r.path, r.decision, r.stats, r.error
+
+
+def _serial_runs(args: argparse.Namespace, config: Any, hand: Any) -> Any:
     from ..pipeline import run_file
 
     model = _classifier(args.classifier, args.model)
-    config = _config(args)
-    hand = UdpHand(args.udp) if args.udp else SimulatedHand()
-    status = 0
     for path in args.files:
         if not args.json:
             print(f"{path}:")
@@ -87,7 +101,24 @@ def cmd_run(args: argparse.Namespace) -> int:
                                        on_command=(lambda d, p=path: _print_command(p, d, args.json))
                                        if args.rearm is not None else None, layout=layout_kwargs(args))
         except DvsGraspError as exc:  # one bad file must not stop the others
-            print(f"dvsgrasp: error: {exc}", file=sys.stderr)
+            yield path, None, None, str(exc)
+            continue
+        yield path, decision, stats, None
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from ..hand import SimulatedHand, UdpHand
+
+    config = _config(args)
+    parallel = args.workers > 1 or args.scheduler != "processes"
+    if parallel and (args.realtime or args.rearm is not None):
+        raise DvsGraspError("--workers/--scheduler run recorded files as separate tasks: not with --realtime or --rearm")
+    hand = UdpHand(args.udp) if args.udp else SimulatedHand()
+    status = 0
+    runs = _parallel_runs(args, config, hand) if parallel else _serial_runs(args, config, hand)
+    for path, decision, stats, error in runs:
+        if error is not None:  # one bad file must not stop the others
+            print(f"dvsgrasp: error: {error}", file=sys.stderr)
             status = 1
             continue
         if args.json:
@@ -140,6 +171,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--realtime", action="store_true", help="replay at the recording's own pace")
     p.add_argument("--udp", metavar="HOST:PORT", help="send the hand commands as JSON over UDP")
     p.add_argument("--json", action="store_true", help="one JSON line per window, then one per file")
+    p.add_argument("--workers", type=positive_int, default=1,
+                   help="run the files as separate tasks on this many processes (default 1: one after another); "
+                   "the output is the same, in file order")
+    add_scheduler_arg(p)
     add_layout_args(p)
     p.set_defaults(func=cmd_run)
 

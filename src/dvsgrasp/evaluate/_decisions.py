@@ -23,7 +23,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ._tables import worker_model
+from ..grasp._onnx import worker_model
 
 
 __all__ = ["held_out_rows", "approach_windows", "sweep_fusion", "evaluate_decisions", "decisions_report_section"]

@@ -33,7 +33,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ._tables import _md_table, _pct, worker_model
+from ..grasp._onnx import worker_model
+from ._tables import _md_table, _pct
 
 __all__ = ["EQUIVARIANCE_ANGLES", "real_results", "write_real_report", "real_report_section", "rotate_events",
            "real_inputs"]

@@ -3,20 +3,10 @@
 from __future__ import annotations
 
 import csv
-from functools import lru_cache
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
 import numpy as np
-
-
-@lru_cache(maxsize=2)
-def worker_model(model_dir: str | None) -> Any:
-    """The grasp model of ``model_dir`` (None: the shipped one), loaded once per process: an onnxruntime session
-    does not travel to the workers of :func:`dvsgrasp.executor.map_tasks`, its directory does."""
-    from ..grasp import load_model
-
-    return load_model(model_dir)
 
 
 def _pct(v: float | None) -> str:

@@ -11,6 +11,7 @@ A model directory holds::
 from __future__ import annotations
 
 import json
+from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 from typing import Any, Callable, Mapping
@@ -175,3 +176,10 @@ def load_model(path: str | Path | None = None, classifier: str = "cnn", k: int |
         raise ValueError(f"classifier must be one of {tuple(CLASSIFIERS)}, got {classifier!r}")
     model_dir = default_model_dir() if path is None else Path(path)
     return loader(model_dir, read_metadata(model_dir), k, threads)
+
+
+@lru_cache(maxsize=4)
+def worker_model(model_dir: str | None = None, classifier: str = "cnn") -> GraspModel:
+    """:func:`load_model`, once per process: an onnxruntime session does not travel to the workers of
+    :func:`dvsgrasp.executor.map_tasks`; its directory does (None: the shipped model)."""
+    return load_model(model_dir, classifier=classifier)
