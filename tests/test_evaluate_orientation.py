@@ -86,6 +86,16 @@ def test_orient_command_prints_one_json_line_per_window(tiny_benchmark, capsys):
     assert out.count("window") == 2 and "angle" in out
 
 
+def test_orient_over_files_on_two_processes_prints_what_a_serial_run_prints(tiny_benchmark, capsys):
+    files = sorted(str(p) for p in tiny_benchmark.rglob("*.aedat"))[:4]
+    outs = []
+    for extra in ([], ["--workers", "2"]):
+        for fmt in (["--json", "--diagnostics"], []):
+            assert main(["orient", *files, *fmt, *extra]) == 0
+            outs.append(capsys.readouterr().out)
+    assert outs[:2] == outs[2:] and outs[0].count("\n") == 4 * 3
+
+
 def test_orient_command_with_time_windows(tiny_benchmark, capsys):
     path = str(tiny_benchmark / "wallet" / "wallet_r-60.aedat")  # 6000 events, 10 µs apart: 60 ms
     assert main(["orient", path, "--json", "--duration", "20000", "--noise-filter", "0"]) == 0

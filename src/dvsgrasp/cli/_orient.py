@@ -7,7 +7,7 @@ import json
 from typing import Any
 
 from ..errors import DvsGraspError
-from ._types import add_layout_args, layout_kwargs, nonnegative_int
+from ._types import add_layout_args, add_scheduler_arg, layout_kwargs, nonnegative_int, positive_int
 
 
 def register(sub: Any) -> None:
@@ -41,33 +41,43 @@ def register(sub: Any) -> None:
     p.add_argument("--diagnostics", action="store_true", help="with --json: add S(θ), candidates, W_D, edge check")
     p.add_argument("--partial", action="store_true", help="also the last, shorter window")
     p.add_argument("--format", help="force the input format instead of detecting it")
+    p.add_argument("--workers", type=positive_int, default=1,
+                   help="estimate the files as separate tasks on this many processes (default 1: streamed, one "
+                   "after another); the output is the same, in file order")
+    add_scheduler_arg(p)
     add_layout_args(p)
     p.set_defaults(func=cmd_orient)
 
 
+def _print(path: str, i: int, window: tuple[int, int, int, int, Any], args: argparse.Namespace) -> None:
+    k, t0, t1, n, res = window
+    if i == 0 and not args.json:
+        print(f"{path}:")
+    if args.json:
+        d = {"file": path, "window": k, "t_start_us": t0, "t_end_us": t1, "n_events": n}
+        d.update({key: v for key, v in res.to_dict(args.diagnostics).items() if key != "n_events"})
+        print(json.dumps(d), flush=True)
+    else:
+        angle = "    --  " if res.angle_deg != res.angle_deg else f"{res.angle_deg:+8.2f}"
+        note = "" if res.reliable else f"  (unreliable: {res.reason})"
+        print(f"  window {k:5d}  t={t0 / 1e6:10.4f}s  angle {angle} deg{note}", flush=True)
+
+
 def cmd_orient(args: argparse.Namespace) -> int:
-    from ..orientation import orient_file
+    from ..orientation import orient_files, orient_windows
 
     if args.window < 1:
         raise DvsGraspError(f"--window must be >= 1, got {args.window}")
     if args.duration is not None and args.duration < 1:
         raise DvsGraspError(f"--duration must be >= 1 µs, got {args.duration}")
-    for path in args.files:
-        for i, (rec, res) in enumerate(orient_file(
-            path, args.window, args.method, args.noise_filter, not args.no_refine, args.partial, args.format,
-            args.duration, layout_kwargs(args),
-        )):
-            if i == 0 and not args.json:
-                print(f"{path}:")
-            ev = rec.events
-            k = rec.meta.get("window", 0)
-            t0, t1 = int(ev["t"][0]), int(ev["t"][-1])
-            if args.json:
-                d = {"file": path, "window": k, "t_start_us": t0, "t_end_us": t1, "n_events": len(ev)}
-                d.update({key: v for key, v in res.to_dict(args.diagnostics).items() if key != "n_events"})
-                print(json.dumps(d), flush=True)
-            else:
-                angle = "    --  " if res.angle_deg != res.angle_deg else f"{res.angle_deg:+8.2f}"
-                note = "" if res.reliable else f"  (unreliable: {res.reason})"
-                print(f"  window {k:5d}  t={t0 / 1e6:10.4f}s  angle {angle} deg{note}", flush=True)
+    opts = dict(n_events=args.window, method=args.method, noise_dt_us=args.noise_filter, refine=not args.no_refine,
+                partial=args.partial, format=args.format, duration_us=args.duration, layout=layout_kwargs(args))
+    if args.workers > 1 or args.scheduler != "processes":  # one task per file, printed in file order
+        for path, windows in orient_files(args.files, args.scheduler, args.workers, **opts):
+            for i, w in enumerate(windows):
+                _print(path, i, w, args)
+        return 0
+    for path in args.files:  # streamed: each window printed as soon as it is estimated
+        for i, w in enumerate(orient_windows(path, **opts)):
+            _print(path, i, w, args)
     return 0

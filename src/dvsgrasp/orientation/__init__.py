@@ -68,6 +68,8 @@ __all__ = [
     "DEFAULT_MIN_SYMMETRY",
     "ELONGATED",
     "orient_file",
+    "orient_files",
+    "orient_windows",
 ]
 
 
@@ -465,4 +467,4 @@ register_method("prst", _prst, "PRST+NDIST (ours)", "PRST+NDIST with our additio
 register_method("paper", _paper, "PRST+NDIST (paper)", "PRST+NDIST as the paper writes it")
 register_method("pca", _pca, "PCA", "the first principal axis of the ROI's events (the paper's baseline)")
 
-from ._file import orient_file  # noqa: E402  (it calls estimate_orientation, defined above)
+from ._file import orient_file, orient_files, orient_windows  # noqa: E402  (it calls estimate_orientation, defined above)

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Any, Iterator
+from typing import Any, Iterator, Sequence
 
-__all__ = ["orient_file"]
+__all__ = ["orient_file", "orient_windows", "orient_files"]
 
 
 def orient_file(
@@ -45,3 +45,28 @@ def orient_file(
             ba = BackgroundActivityFilter(rec.sensor_size, noise_dt_us)
         yield rec, estimate_orientation(rec, method=method or DEFAULT_METHOD, noise_filter=ba if ba is not None else None,
                                         refine=refine)
+
+
+def orient_windows(path: str, **kwargs: Any) -> Iterator[tuple[int, int, int, int, Any]]:
+    """:func:`orient_file` without the events: ``(window, t_start_us, t_end_us, n_events, OrientationResult)``
+    per window, streamed."""
+    for rec, res in orient_file(path, **kwargs):
+        ev = rec.events
+        yield int(rec.meta.get("window", 0)), int(ev["t"][0]), int(ev["t"][-1]), len(ev), res
+
+
+def _orient_task(task: tuple[str, dict[str, Any]]) -> list[tuple[int, int, int, int, Any]]:
+    """One file's windows: a task of :func:`dvsgrasp.executor.map_tasks` (the windows' events stay in the worker)."""
+    path, kwargs = task
+    return list(orient_windows(path, **kwargs))
+
+
+def orient_files(paths: Sequence[str], scheduler: str = "processes", workers: int = 1,
+                 **kwargs: Any) -> Iterator[tuple[str, list[tuple[int, int, int, int, Any]]]]:
+    """``(path, windows)`` for many files, one task per file (:func:`dvsgrasp.executor.map_tasks`), in file order;
+    ``windows`` as :func:`orient_windows` gives them.
+    ``kwargs``: :func:`orient_file`'s options. A file that cannot be read raises at its place in the order."""
+    from ..executor import map_tasks
+
+    paths = [str(p) for p in paths]
+    yield from zip(paths, map_tasks(_orient_task, [(p, kwargs) for p in paths], scheduler, workers))
