@@ -67,6 +67,7 @@ def test_the_selection_is_measured_against_the_truth_and_shards_merge_exactly(sc
     merged = merge_selection(parts)
     flat = lambda r: [x for g in sorted(r["sums"]) for n in sorted(r["sums"][g]) for x in r["sums"][g][n]]  # noqa: E731
     assert sorted(merged["sums"]) == sorted(whole["sums"]) and flat(merged) == pytest.approx(flat(whole))
+    assert selection_results(out, workers=2) == whole  # one task per recording, merged in order: the same sums
     t = whole["table"]["all"]
     assert t["all events"]["target_kept"] == 1.0 and t["selection"]["windows"] == t["all events"]["windows"] > 0
     for m in t.values():

@@ -130,7 +130,7 @@ def _selection(args: argparse.Namespace, report: Path) -> Any:
     """The object selection against the truth of a scene benchmark; returns the section."""
     from ..evaluate import selection_report_section, selection_results, write_selection_report
 
-    res = selection_results(args.dataset)
+    res = selection_results(args.dataset, scheduler=args.scheduler, workers=args.workers)
     if "all" not in res["table"]:
         raise DvsGraspError(f"{args.dataset}: no scene recordings (build one with dvsgrasp synth --scene cluttered)")
     write_selection_report(res, report)

@@ -62,23 +62,33 @@ def _groups(scene: dict[str, Any]) -> list[str]:
     return out
 
 
-def selection_results(dataset_dir: str | os.PathLike[str], rows: Sequence[dict[str, Any]] | None = None) -> dict[str, Any]:
+def selection_results(dataset_dir: str | os.PathLike[str], rows: Sequence[dict[str, Any]] | None = None,
+                      scheduler: str = "processes", workers: int = 1) -> dict[str, Any]:
     """Sums over every window of the scene recordings in ``dataset_dir`` (or of ``rows``, a shard of its manifest).
 
     Returns ``{"sums": {group: {"selection": [...], "all events": [...]}}}`` with the sums of :data:`_KEYS` per
-    group (exact: shards add up, :func:`merge_selection`), and ``"table"``: the means, in the same layout.
+    group (shards add up, :func:`merge_selection`), and ``"table"``: the means, in the same layout. One task per
+    recording (:func:`dvsgrasp.executor.map_tasks`), merged in manifest order: the same sums for every scheduler.
     """
-    from ..chain import WindowChain
-    from ..io import read_events
-    from ..simulate import WINDOW_EVENTS, read_manifest, read_target_events
+    from ..executor import map_tasks
+    from ..simulate import read_manifest
 
     dataset_dir = Path(dataset_dir)
     rows = read_manifest(dataset_dir / "manifest.jsonl") if rows is None else rows
+    return merge_selection(list(map_tasks(_recording_sums, [(str(dataset_dir), row) for row in rows], scheduler,
+                                          workers)))
+
+
+def _recording_sums(task: tuple[str, dict[str, Any]]) -> dict[str, Any]:
+    """One recording's sums (empty for a clean recording: every event is the object's)."""
+    from ..chain import WindowChain
+    from ..io import read_events
+    from ..simulate import WINDOW_EVENTS, read_target_events
+
+    dataset_dir, row = Path(task[0]), task[1]
     sums: dict[str, dict[str, list[float]]] = {}
-    for row in rows:
-        on_target = read_target_events(dataset_dir, row)
-        if on_target is None:
-            continue  # a clean recording: every event is the object's
+    on_target = read_target_events(dataset_dir, row)
+    if on_target is not None:
         rec = read_events(dataset_dir / row["file"])
         chain = WindowChain(rec.sensor_size)  # the pipeline's own filter and selection
         for k in range(len(rec.events) // WINDOW_EVENTS):
@@ -95,7 +105,7 @@ def selection_results(dataset_dir: str | os.PathLike[str], rows: Sequence[dict[s
                     acc = sums.setdefault(g, {}).setdefault(name, [0.0] * len(_KEYS))
                     for i, x in enumerate(v):
                         acc[i] += x
-    return _with_table({"sums": sums})
+    return {"sums": sums}
 
 
 def _with_table(res: dict[str, Any]) -> dict[str, Any]:
