@@ -28,8 +28,8 @@ import numpy as np
 
 from .._version import __version__
 from ..executor import map_tasks
-from ._clutter import SCENES, ClutterConfig, compose_scene
-from ._objects import CLASSES, GRASPS_BY_CLASS, POSES, UNSEEN_CLASSES, render_object
+from ._clutter import SCENES, ClutterConfig, _object, compose_scene
+from ._objects import CLASSES, GRASPS_BY_CLASS, POSES, UNSEEN_CLASSES
 from ._scene import MotionConfig, simulate_recording, wrap_angle
 from ._sensor import SensorConfig
 
@@ -83,7 +83,7 @@ def _task(args: tuple) -> tuple[list[dict[str, Any]], np.ndarray | None]:
     from ..viz import event_frame_rgb
 
     out_dir, name, instance, pose, rots, seed, sensor, motion, min_events, preview_rot, scene, clutter = args
-    texture = render_object(name, instance, pose, seed)
+    texture = _object(name, instance, pose, seed)  # the scenes' renderer caches it too: rendered once per worker
     rows = []
     preview = None
     for rot in rots:
