@@ -94,11 +94,11 @@ class PipelineConfig:
     fuse_windows : the fused decision looks at the most recent this-many usable windows.
     min_windows : fewest usable windows before a command may issue.
     min_confidence : the fused probability of the chosen grasp must reach this.
-    min_evidence : the sequential rule (ours; ``None``: off). A command may also issue before ``min_windows``
-        windows, or below ``min_confidence``, once the fused windows' evidence for the fused grasp — the sum over
-        them of its log-odds, ``log(p / (1 − p))`` with p clipped to [``EVIDENCE_CLIP``, 1 − ``EVIDENCE_CLIP``] —
-        reaches this; the angle spread and the agreement must hold as always. One window carries at most
-        ``log((1 − c) / c)`` = 9.21 for c = 1e-4, so a threshold of 9.2 lets a single saturated window command.
+    min_evidence : the sequential rule (ours; ``None``: off, the default; docs/pipeline.md). A command may also
+        issue before ``min_windows`` windows, from two on, once the fused windows' evidence for the fused grasp —
+        the sum over them of its log-odds, ``log(p / (1 − p))`` with p clipped to [``EVIDENCE_CLIP``,
+        1 − ``EVIDENCE_CLIP``] — reaches this; the angle spread, the agreement and ``min_confidence`` hold as always.
+        One window carries at most ``log((1 − c) / c)`` = 9.21 for c = 1e-4, so 18.4 asks for two saturated windows.
     min_agreement : fraction of the fused windows whose own grasp equals the fused grasp.
     max_spread_deg : circular spread of the fused windows' angles must not exceed this.
     rearm_us : for a live stream: this long (event time, µs) after a command, a new approach begins and the next
