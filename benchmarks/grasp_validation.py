@@ -50,6 +50,9 @@ def main() -> int:
     ap.add_argument("--seeds", default="0", help="comma-separated training seeds (default 0)")
     ap.add_argument("--folds", type=int, default=5)
     ap.add_argument("--json", default=None, help="write every number here")
+    ap.add_argument("--save-probs", default=None, metavar="NPZ",
+                    help="write the pseudo-unseen windows' probabilities (the mean over seeds), classes and folds, one "
+                    "file per candidate (NPZ_<candidate>.npz), for benchmarks/grasp_calibration.py")
     args = ap.parse_args()
 
     import torch
@@ -64,6 +67,7 @@ def main() -> int:
         params = {**DEFAULT_TRAINING, **spec.get("params", {})}
         arch = {**DEFAULT_ARCH, **spec.get("arch", {})}
         cols: dict[str, dict[str, list]] = {"pseudo_unseen": {"single": [], "ensemble": []}, "seen": {"single": [], "ensemble": []}}
+        saved: dict[str, list] = {"probs": [], "classes": [], "fold": []}
         ceiling = []
         for held in folds:
             m = split_windows(data, "instance", hold_out=held)
@@ -82,6 +86,12 @@ def main() -> int:
                       f"{100 * single['paper_rule']:.2f}, exact set {100 * single['exact_set']:.2f} ({time.perf_counter() - t0:.0f} s)", flush=True)
             for col, d in tests.items():
                 cols[col]["ensemble"].append((len(d), _metrics(np.mean(probs[col], axis=0), d.classes)))
+            saved["probs"].append(np.mean(probs["pseudo_unseen"], axis=0))
+            saved["classes"].append(tests["pseudo_unseen"].classes)
+            saved["fold"].append(np.full(len(tests["pseudo_unseen"]), folds.index(held)))
+        if args.save_probs:
+            np.savez_compressed(f"{args.save_probs.removesuffix('.npz')}_{name}.npz",
+                                **{k: np.concatenate(v) for k, v in saved.items()})
         results[name] = {
             "spec": spec,
             "seeds": seeds,
