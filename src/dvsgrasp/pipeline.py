@@ -42,6 +42,7 @@ __all__ = [
     "command_hand",
     "source_chunks",
     "LIVE_PREFIXES",
+    "is_live",
 ]
 
 from .grasp import GRASPS
@@ -509,10 +510,15 @@ def paced(
 LIVE_PREFIXES = ("camera:", "tcp://", "dv:")  # and ``camera`` alone; ``camera_bar.aedat`` is a file
 
 
+def is_live(path: str) -> bool:
+    """Whether ``path`` names a live source (``camera``, ``camera:NAME``, ``tcp://HOST:PORT``, ``dv:PATH``)."""
+    return path == "camera" or path.startswith(LIVE_PREFIXES)
+
+
 def source_chunks(path: str, layout: dict[str, Any] | None = None) -> Any:
     """The event chunks of a file, or of a live dv-processing source (``camera``, ``camera:NAME``, ``tcp://HOST:PORT``,
     ``dv:PATH``: :func:`dvsgrasp.camera.open_source`)."""
-    if path == "camera" or path.startswith(LIVE_PREFIXES):
+    if is_live(path):
         from .camera import iter_source, open_source
 
         return iter_source(open_source(path[3:] if path.startswith("dv:") else path))
@@ -562,7 +568,7 @@ def run_files(paths: Sequence[str], model_dir: str | None = None, classifier: st
     driven in the workers: send each issued command with :func:`command_hand` where the hand is."""
     from .executor import map_tasks
 
-    live = [p for p in paths if p.startswith(LIVE_PREFIXES) or p == "camera"]
+    live = [p for p in paths if is_live(str(p))]
     if live:
         raise ValueError(f"run_files takes recorded files, not live sources: {live[0]}")
     yield from map_tasks(_file_task, [(str(p), model_dir, classifier, config, layout) for p in paths],

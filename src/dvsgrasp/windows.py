@@ -50,10 +50,6 @@ DEFAULT_BA_DT_US = 10_000
 _NEVER = np.iinfo(np.int64).min // 4
 
 
-def _events_and_size(events: Any, sensor_size: tuple[int, int] | None) -> tuple[np.ndarray, tuple[int, int] | None]:
-    return check_events(events, sensor_size)
-
-
 def count_windows(events: Any, n_events: int = DEFAULT_WINDOW, partial: bool = False) -> Iterator[tuple[int, np.ndarray]]:
     """Consecutive, non-overlapping windows of ``n_events`` events.
 
@@ -75,7 +71,7 @@ def count_windows(events: Any, n_events: int = DEFAULT_WINDOW, partial: bool = F
     ValueError
         ``n_events`` < 1.
     """
-    ev, _ = _events_and_size(events, None)
+    ev, _ = check_events(events, what="count_windows")
     n_events = int(n_events)
     if n_events < 1:
         raise ValueError(f"n_events must be >= 1, got {n_events}")
@@ -110,7 +106,7 @@ def time_windows(
     ValueError
         ``duration_us`` <= 0.
     """
-    ev, _ = _events_and_size(events, None)
+    ev, _ = check_events(events, what="time_windows")
     duration_us = int(duration_us)
     if duration_us <= 0:
         raise ValueError(f"duration_us must be > 0, got {duration_us}")
@@ -234,7 +230,7 @@ def background_activity_filter(
     ndarray
         The kept events (EVENT_DTYPE), or the keep-mask when ``return_mask``.
     """
-    ev, size = _events_and_size(events, sensor_size)
+    ev, size = check_events(events, sensor_size, what="background_activity_filter")
     if size is None:
         size = (int(ev["x"].max()) + 1, int(ev["y"].max()) + 1) if len(ev) else (1, 1)
     keep = BackgroundActivityFilter(size, dt_us).mask(ev)
@@ -264,7 +260,7 @@ def hot_pixel_mask(
     min_count : int
         A pixel with fewer events is never hot.
     """
-    ev, size = _events_and_size(events, sensor_size)
+    ev, size = check_events(events, sensor_size, what="hot_pixel_mask")
     if size is None:
         size = (int(ev["x"].max()) + 1, int(ev["y"].max()) + 1) if len(ev) else (1, 1)
     w, h = size
@@ -279,5 +275,5 @@ def hot_pixel_mask(
 
 def drop_pixels(events: Any, mask: np.ndarray) -> np.ndarray:
     """The events whose pixel is not set in ``mask`` (indexed ``mask[y, x]``, e.g. :func:`hot_pixel_mask`)."""
-    ev, _ = _events_and_size(events, None)
+    ev, _ = check_events(events, what="drop_pixels")
     return ev[~mask[ev["y"], ev["x"]]]

@@ -72,8 +72,8 @@ def _print_command(file: str, d: Any, as_json: bool) -> None:
 
 
 def _parallel_runs(args: argparse.Namespace, config: Any, hand: Any) -> Any:
-    """``(path, decision, stats)`` per file from :func:`dvsgrasp.pipeline.run_files`, printing its windows and
-    commanding the hand here (the workers drive none); a failed file yields its error as a string."""
+    """``(path, decision, stats, error)`` per file from :func:`dvsgrasp.pipeline.run_files`, printing its windows and
+    commanding the hand here (the workers drive none); a failed file has no decision and its error as a string."""
     from ..pipeline import command_hand, run_files
 
     _classifier(args.classifier, args.model)  # a bad model directory: one error here, not one per file
