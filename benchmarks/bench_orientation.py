@@ -82,6 +82,9 @@ def main(argv=None) -> int:
     ba = BackgroundActivityFilter((128, 128))
     runs = {m: time_per_item(lambda w, m=m: estimate_orientation(w, method=m, noise_filter=None), used, args.repeat)
             for m in METHODS}  # every registered method: combined (the default), prst, paper, pca
+    # what the default's turned ROI frame costs: the same method with the box along the sensor's rows
+    runs["combined_sensor_frame"] = time_per_item(
+        lambda w: estimate_orientation(w, method="combined", noise_filter=None, frame="sensor"), used, args.repeat)
     runs["prst_straightforward"] = time_per_item(straightforward_prst, used, max(1, args.repeat // 5))
     runs["select_object"] = time_per_item(lambda w: select_object(w, (128, 128)), used, args.repeat)
     runs["ba_filter"] = time_per_item(ba.mask, raw, args.repeat)

@@ -89,7 +89,12 @@ def test_pca_fails_on_a_bat_where_prst_does_not():
 def test_diagnostics_are_exposed_and_consistent():
     res = estimate_orientation(shape_events("can", 25.0))
     assert res.axes_deg.shape == res.symmetry.shape == (36,)
-    assert np.allclose(np.diff(res.axes_deg), 5.0) and res.axes_deg[0] == -90.0
+    # the default works in the object's principal frame: its 36 axes are 5° apart from the frame's v axis, and
+    # are reported as sensor angles in circular order from the lowest
+    assert np.allclose(np.diff(res.axes_deg), 5.0) and -90.0 <= res.axes_deg[0] < -85.0
+    assert res.roi.frame_deg == pytest.approx(res.pca_deg, abs=5.0)
+    assert np.all(np.abs((res.axes_deg - res.roi.frame_deg + 2.5) % 5.0 - 2.5) < 1e-6)
+    assert np.allclose(estimate_orientation(shape_events("can", 25.0), method="prst").axes_deg, np.arange(-90, 90, 5.0))
     assert len(res.candidates_deg) == len(res.wd) == len(res.edge_ok) == len(res.edge_score) >= 1
     assert res.smoothed.shape == (60, 60) and res.mirror.shape == (60, 60)
     assert res.smoothed.max() == pytest.approx(1.0) and res.smoothed.min() > 0
@@ -103,7 +108,7 @@ def test_diagnostics_are_exposed_and_consistent():
 
 def test_symmetry_curve_matches_the_straightforward_scipy_reflection():
     res = estimate_orientation(shape_events("spoon", 17.0), stride=1)
-    ref = symmetry_curve_reference(res.smoothed, res.centroid, res.axes_deg)
+    ref = symmetry_curve_reference(res.smoothed, res.centroid, wrap_angle(res.axes_deg - res.roi.frame_deg))  # frame angles
     assert np.max(np.abs(ref - res.symmetry)) < 0.01
     assert np.argmax(ref) == np.argmax(res.symmetry)
 

@@ -124,3 +124,27 @@ def test_the_fast_percentiles_equal_numpys_to_the_last_bit():
     for n in (2, 3, 17, 50, 1999, 2000):
         a = rng.normal(size=(4, n)) * 30
         assert np.array_equal(np.stack(_percentiles_2_98(a)), np.percentile(a, (2, 98), axis=1))
+
+
+@pytest.mark.real
+def test_the_default_turns_with_real_windows_turned_in_software(real_dir):
+    # the phone lies at a slant (a parallelogram, no mirror axis): in a ROI box along the sensor's rows the
+    # answer depended on how the box met the object (87 % of pairs, docs/orientation.md); in the object's
+    # principal frame it turns with the window
+    from dvsgrasp import read_events
+    from dvsgrasp.evaluate._real import EQUIVARIANCE_ANGLES, rotate_events
+    from dvsgrasp.windows import BackgroundActivityFilter, count_windows
+
+    rec = read_events(real_dir / "biolab_DVS128" / "Celular_phone.aedat")
+    ba = BackgroundActivityFilter(rec.sensor_size)
+    windows = [ba(w) for _, w in count_windows(rec.events, 2000)][::4]
+    moved = {"principal": [], "sensor": []}
+    for w in windows:
+        for frame, out in moved.items():
+            r = estimate_orientation(w, rec.sensor_size, noise_filter=None, frame=frame)
+            for phi in EQUIVARIANCE_ANGLES:
+                t = estimate_orientation(rotate_events(w, phi, rec.sensor_size), rec.sensor_size, noise_filter=None,
+                                         frame=frame)
+                out.append(angle_error(t.angle_deg, r.angle_deg + phi) <= 10.0)
+    assert np.mean(moved["principal"]) >= 0.9 and np.mean(moved["principal"]) > np.mean(moved["sensor"]) + 0.03, (
+        np.mean(moved["principal"]), np.mean(moved["sensor"]))

@@ -70,3 +70,42 @@ def test_single_pixel_and_bad_input():
         roi_frame(_events([], []))
     with pytest.raises(ValueError):
         roi_frame(_events([1], [1]), fraction=0.0)
+
+
+def _line(angle_deg: float, n: int = 2000, half: float = 40.0, width: float = 0.0):
+    rng = np.random.default_rng(1)
+    a = np.radians(angle_deg)
+    s = np.linspace(-half, half, n)
+    w = rng.uniform(-width, width, n)
+    x = np.floor(64 - s * np.sin(a) + w * np.cos(a)).astype(int)
+    y = np.floor(64 + s * np.cos(a) + w * np.sin(a)).astype(int)
+    return x, y
+
+
+@pytest.mark.parametrize("angle", [0.0, 30.0, -65.0])
+def test_a_turned_frame_follows_its_axis_and_maps_both_ways(angle):
+    # a bar 80 px long and 8 px wide: along its own axis the box is tall and narrow, whatever the bar's angle
+    x, y = _line(angle, width=4.0)
+    roi = roi_frame(_events(x, y), frame_deg=angle)
+    assert roi.frame_deg == angle and roi.image.shape == (60, 60)
+    v, u = np.nonzero(roi.image)
+    assert np.ptp(v) > 50 and np.ptp(u) < 12  # the bar stands upright in the frame
+    assert abs(pca_axis(u, v)[0]) < 2.0
+    # every kept event lies in the turned box (its corners), and the maps invert each other
+    uu, vv = roi.to_frame(x[roi.inside] + 0.5, y[roi.inside] + 0.5)
+    assert uu.min() >= 0 and vv.min() >= 0 and uu.max() <= 60 and vv.max() <= 60
+    assert roi.image[np.minimum(vv, 59).astype(int), np.minimum(uu, 59).astype(int)].all()
+    xs, ys = roi.to_sensor(*roi.to_frame(10.0, 20.0))
+    assert np.isclose(xs, 10.0) and np.isclose(ys, 20.0)
+    c = roi.corners()  # the 98 % box's outline; ``box`` is the sensor pixels it overlaps
+    assert c.shape == (5, 2) and np.allclose(c[0], c[-1])
+    x0, y0, x1, y1 = roi.box
+    assert np.isclose(c[:, 0].min(), x0, atol=1.0) and np.isclose(c[:, 0].max(), x1 + 1, atol=1.0)
+    assert np.isclose(c[:, 1].min(), y0, atol=1.0) and np.isclose(c[:, 1].max(), y1 + 1, atol=1.0)
+
+
+def test_a_turned_frame_keeps_98_percent_on_every_side():
+    x, y = _line(40.0, width=6.0)
+    x[:10], y[:10] = 120, 10  # far outliers (1 %): beyond the bar's end and off its side
+    roi = roi_frame(_events(x, y), frame_deg=40.0)
+    assert not roi.inside[:10].any() and roi.inside.mean() >= 0.95

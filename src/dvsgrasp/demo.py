@@ -97,7 +97,8 @@ def _figure(f: DemoFile, window_events: np.ndarray, sensor_size: tuple[int, int]
     ax.imshow(event_frame_rgb(window_events, sensor_size), origin="lower", interpolation="nearest")
     if res.roi is not None and np.isfinite(res.angle_deg):
         cx, cy = res.roi.centroid
-        half = 0.5 * max(res.roi.box[2] - res.roi.box[0], res.roi.box[3] - res.roi.box[1]) + 8
+        corners = res.roi.corners() - 0.5  # sensor coordinates to this plot's pixel-centred ones
+        half = 0.5 * float(np.max(np.ptp(corners, axis=0))) + 8
         for angle, style, label in ((res.angle_deg, "-", f"estimate {res.angle_deg:+.1f}°"),
                                     (f.truth_deg, "--", None if f.truth_deg is None else f"truth {f.truth_deg:+.1f}°")):
             if angle is None:
@@ -106,8 +107,7 @@ def _figure(f: DemoFile, window_events: np.ndarray, sensor_size: tuple[int, int]
             dx, dy = -np.sin(th) * half, np.cos(th) * half
             ax.plot([cx - dx, cx + dx], [cy - dy, cy + dy], style, color="black" if style == "-" else "green",
                     lw=1.6, label=label)
-        x0, y0, x1, y1 = res.roi.box
-        ax.add_patch(plt.Rectangle((x0 - 0.5, y0 - 0.5), x1 - x0 + 1, y1 - y0 + 1, fill=False, ec="0.5", lw=0.8))
+        ax.plot(corners[:, 0], corners[:, 1], color="0.5", lw=0.8)
         ax.legend(loc="lower left", fontsize=8, framealpha=0.85)
     ax.set_xlim(-0.5, sensor_size[0] - 0.5)
     ax.set_ylim(-0.5, sensor_size[1] - 0.5)

@@ -23,6 +23,11 @@ Convention
 Frame coordinates ``(u, v)`` run like the sensor's ``(x, y)`` (u right, v **up**), ``image[v, u]``, unit = one
 frame pixel; pixel ``(u, v)`` covers ``[u, u+1) × [v, v+1)``. A sensor point ``(x, y)`` maps to
 ``u = (x - origin_x) * scale``, ``v = (y - origin_y) * scale``. Angles are the same in both.
+
+A frame may be **turned** (``frame_deg``, ours, not the paper's): the box is then taken in coordinates turned by
+``-frame_deg`` about the centroid, so that its sides follow an axis of the object rather than the sensor's rows.
+A box along the object's principal axis turns with the object, so everything measured in the frame does too.
+``to_frame`` and ``to_sensor`` include the turn; frame angles are sensor angles minus ``frame_deg``.
 """
 
 from __future__ import annotations
@@ -65,6 +70,12 @@ class RoiFrame:
         Which of the window's events lie in the box (those the frame shows).
     n_events : int
         Events in the window (inside the box or not).
+    frame_deg : float
+        The frame's turn: its v axis points along ``frame_deg`` (degrees from the sensor's +y, counter-clockwise),
+        0 for the paper's box along the sensor's rows and columns. When it is not 0, ``box`` is the sensor pixels
+        the turned box overlaps and :meth:`corners` the box itself.
+    box_uv : (u0, v0, u1, v1)
+        The 98 % box in frame coordinates (inside the square frame, which pads it).
     """
 
     image: np.ndarray
@@ -75,6 +86,8 @@ class RoiFrame:
     centroid: tuple[float, float]
     inside: np.ndarray
     n_events: int
+    frame_deg: float = 0.0
+    box_uv: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
 
     @property
     def size(self) -> int:
@@ -86,11 +99,30 @@ class RoiFrame:
 
     def to_frame(self, x: Any, y: Any) -> tuple[np.ndarray, np.ndarray]:
         """Sensor coordinates (continuous pixel units; a pixel's centre is ``x + 0.5``) to frame ``(u, v)``."""
-        return (np.asarray(x) - self.origin[0]) * self.scale, (np.asarray(y) - self.origin[1]) * self.scale_y
+        x, y = _turn(np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64), -self.frame_deg, self.centroid)
+        return (x - self.origin[0]) * self.scale, (y - self.origin[1]) * self.scale_y
 
     def to_sensor(self, u: Any, v: Any) -> tuple[np.ndarray, np.ndarray]:
         """Frame coordinates ``(u, v)`` to sensor coordinates (continuous pixel units)."""
-        return np.asarray(u) / self.scale + self.origin[0], np.asarray(v) / self.scale_y + self.origin[1]
+        x = np.asarray(u, dtype=np.float64) / self.scale + self.origin[0]
+        y = np.asarray(v, dtype=np.float64) / self.scale_y + self.origin[1]
+        return _turn(x, y, self.frame_deg, self.centroid)
+
+    def corners(self) -> np.ndarray:
+        """The 98 % box's outline in sensor coordinates, shape (5, 2): its four corners and the first again
+        (turned with the frame)."""
+        u0, v0, u1, v1 = self.box_uv
+        return np.column_stack(self.to_sensor(np.array([u0, u1, u1, u0, u0]), np.array([v0, v0, v1, v1, v0])))
+
+
+def _turn(x: np.ndarray, y: np.ndarray, angle_deg: float, pivot: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
+    """Points turned counter-clockwise by ``angle_deg`` about ``pivot`` (the identity for 0)."""
+    if angle_deg == 0.0:
+        return x, y
+    t = np.radians(angle_deg)
+    c, s = np.cos(t), np.sin(t)
+    dx, dy = x - pivot[0], y - pivot[1]
+    return pivot[0] + c * dx - s * dy, pivot[1] + s * dx + c * dy
 
 
 def _side_edges(counts: np.ndarray, centre: float, fraction: float) -> tuple[int, int]:
@@ -139,6 +171,7 @@ def roi_frame(
     fraction: float = DEFAULT_ROI_FRACTION,
     *,
     pad_square: bool = True,
+    frame_deg: float = 0.0,
 ) -> RoiFrame:
     """The window's spatial ROI (the 98 % box around the centroid) as a ``size × size`` occupancy frame.
 
@@ -153,6 +186,9 @@ def roi_frame(
     pad_square : bool
         Pad the box to a square before resizing (default, keeps angles). ``False`` stretches the box to the
         square frame as a plain image resize would — only for comparisons: it changes angles.
+    frame_deg : float
+        Turn the box (module notes): 0 (the paper) keeps it along the sensor's rows and columns; an angle in
+        degrees (from +y, counter-clockwise) takes it along that axis and its perpendicular.
 
     Returns
     -------
@@ -174,6 +210,8 @@ def roi_frame(
         raise ValueError(f"fraction must be in (0, 1], got {fraction}")
     x = ev["x"]
     y = ev["y"]
+    if frame_deg != 0.0:
+        return _turned_frame(ev, size, fraction, pad_square, float(frame_deg))
     (x0, y0, x1, y1), centroid = roi_box(x, y, fraction)
     inside = (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)
     xi, yi = x[inside], y[inside]
@@ -211,4 +249,68 @@ def roi_frame(
         centroid=centroid,
         inside=inside,
         n_events=int(len(ev)),
+        box_uv=((x0 - ox) * sx, (y0 - oy) * sy, (x1 + 1 - ox) * sx, (y1 + 1 - oy) * sy),
     )
+
+
+def _side_edge(d: np.ndarray, fraction: float) -> float:
+    """How far from the centroid the box edge lies on one side: the farthest of the ``fraction`` of that side's
+    events nearest to the centroid (``d``: their distances, ≥ 0). The continuous form of :func:`_side_edges`."""
+    if len(d) == 0:
+        return 0.0
+    k = max(1, int(np.ceil(fraction * len(d) - 1e-9)))
+    return float(np.partition(d, k - 1)[k - 1])
+
+
+def _turned_frame(ev: np.ndarray, size: int, fraction: float, pad_square: bool, frame_deg: float) -> RoiFrame:
+    """:func:`roi_frame` with the box turned by ``frame_deg``: the same steps on the pixel centres turned by
+    ``-frame_deg`` about the centroid; the box edges fall half a pixel beyond the outermost kept centres, as
+    the paper's pixel box does."""
+    x, y = ev["x"], ev["y"]
+    n = len(ev)
+    cx = float(np.add.reduce(x, dtype=np.float64)) / n + 0.5
+    cy = float(np.add.reduce(y, dtype=np.float64)) / n + 0.5
+    t = np.radians(frame_deg)
+    c, s = float(np.cos(t)), float(np.sin(t))
+    dx = x + (0.5 - cx)
+    dy = y + (0.5 - cy)
+    du = c * dx + s * dy  # the pixel centres turned by -frame_deg, relative to the centroid
+    dv = c * dy - s * dx
+    left = _side_edge(-du[du <= 0], fraction)
+    right = _side_edge(du[du >= 0], fraction)
+    low = _side_edge(-dv[dv <= 0], fraction)
+    high = _side_edge(dv[dv >= 0], fraction)
+    eps = 1e-9  # the farthest kept centre itself is inside
+    inside = (du >= -left - eps) & (du <= right + eps) & (dv >= -low - eps) & (dv <= high + eps)
+    bw, bh = left + right + 1.0, low + high + 1.0
+    side_x, side_y = (max(bw, bh),) * 2 if pad_square else (bw, bh)
+    ou = (right - left) / 2.0 - side_x / 2.0  # the frame's corner, turned coordinates relative to the centroid
+    ov = (high - low) / 2.0 - side_y / 2.0
+    sx, sy = size / side_x, size / side_y
+    xi, yi = x[inside], y[inside]
+    if sx >= 1.0 and sy >= 1.0:
+        # up-sampling: every frame pixel takes the sensor pixel under its centre
+        centres = _centres(size)
+        tu, tv = ou + centres / sx, ov + centres / sy
+        cols = np.floor(np.add.outer(-s * tv, c * tu) + cx).astype(np.intp)  # [v, u]
+        rows = np.floor(np.add.outer(c * tv, s * tu) + cy).astype(np.intp)
+        px0, py0 = min(int(cols.min()), int(xi.min())), min(int(rows.min()), int(yi.min()))
+        local = np.zeros((max(int(rows.max()), int(yi.max())) - py0 + 1, max(int(cols.max()), int(xi.max())) - px0 + 1),
+                         dtype=np.float32)
+        local[yi - py0, xi - px0] = 1.0
+        image = local[rows - py0, cols - px0]
+    else:
+        # down-sampling: every event lands in the frame pixel containing its pixel centre
+        image = np.zeros((size, size), dtype=np.float32)
+        u = np.minimum(((du[inside] - ou) * sx).astype(np.int64), size - 1)
+        v = np.minimum(((dv[inside] - ov) * sy).astype(np.int64), size - 1)
+        image[v, u] = 1.0
+    # the box in frame coordinates, and the sensor pixels its corners span
+    bu0, bv0 = (-left - 0.5 - ou) * sx, (-low - 0.5 - ov) * sy
+    box_uv = (bu0, bv0, bu0 + bw * sx, bv0 + bh * sy)
+    ku = np.array([-left - 0.5, right + 0.5, right + 0.5, -left - 0.5])
+    kv = np.array([-low - 0.5, -low - 0.5, high + 0.5, high + 0.5])
+    kx, ky = cx + c * ku - s * kv, cy + s * ku + c * kv
+    box = (int(np.floor(kx.min())), int(np.floor(ky.min())), int(np.ceil(kx.max())) - 1, int(np.ceil(ky.max())) - 1)
+    return RoiFrame(image=image, box=box, origin=(cx + ou, cy + ov), scale=float(sx), scale_y=float(sy),
+                    centroid=(cx, cy), inside=inside, n_events=int(n), frame_deg=frame_deg, box_uv=box_uv)

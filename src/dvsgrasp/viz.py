@@ -182,10 +182,10 @@ def draw_orientation(ax: Any, events: Any, sensor_size: tuple[int, int], results
             continue
         if len(r.axes_deg) and r.roi is not None:  # a PRST-based result: its centroid is in frame coordinates
             cx, cy = r.roi.to_sensor(*r.centroid)
-            x0, y0, x1, y1 = r.roi.box
-            ax.plot([x0, x1 + 1, x1 + 1, x0, x0], [y0, y0, y1 + 1, y1 + 1, y0], color="#999999", lw=0.8)
+            corners = r.roi.corners()  # the 98 % box, turned with the frame where the method turns it
+            ax.plot(corners[:, 0], corners[:, 1], color="#999999", lw=0.8)
             style = dict(color="#1e8449", lw=2.0)
-            half = 0.6 * max(x1 - x0 + 1, y1 - y0 + 1)
+            half = 0.6 * float(np.max(np.ptp(corners, axis=0)))
         else:
             cx, cy = r.centroid[0] + 0.5, r.centroid[1] + 0.5
             style = dict(color="black", lw=1.5, ls="--")
@@ -205,10 +205,12 @@ def prst_diagnostics_figure(result: Any, title: str = "") -> Any:
     fig, axes = plt.subplots(1, 4, figsize=(15, 3.9))
     n = result.smoothed.shape[0]
     axes[0].imshow(result.roi.image, origin="lower", cmap="gray_r", extent=(0, n, 0, n))
-    axes[0].set_title("ROI frame I (occupancy, 60×60)")
+    turn = result.roi.frame_deg  # the frame images show frame angles: sensor angles minus the frame's turn
+    axes[0].set_title("ROI frame I (occupancy, 60×60)" if not turn else
+                      f"ROI frame I (60×60), turned {turn:+.0f}°\nalong the events' principal axis", fontsize=9)
     axes[1].imshow(result.smoothed, origin="lower", cmap="magma", extent=(0, n, 0, n))
     for k, a in enumerate(result.candidates_deg):
-        xs, ys = axis_segment(result.centroid, a, n / 2)
+        xs, ys = axis_segment(result.centroid, a - turn, n / 2)
         chosen = k == result.chosen
         axes[1].plot(xs, ys, color="#2ecc71" if chosen else "#5dade2", lw=2.2 if chosen else 1.2,
                      ls="-" if result.edge_ok[k] else ":", label=f"{a:+.0f}°  W_D={result.wd[k]:.1f}")
@@ -227,7 +229,7 @@ def prst_diagnostics_figure(result: Any, title: str = "") -> Any:
     axes[2].grid(alpha=0.3)
     if result.mirror is not None:  # (``combined`` keeps only the mirror matrix of PRST's own choice)
         axes[3].imshow(result.mirror, origin="lower", cmap="viridis", extent=(0, n, 0, n))
-    xs, ys = axis_segment(result.centroid, result.grid_angle_deg, n / 2)
+    xs, ys = axis_segment(result.centroid, result.grid_angle_deg - turn, n / 2)
     axes[3].plot(xs, ys, color="white", lw=1)
     axes[3].set_xlim(0, n)
     axes[3].set_ylim(0, n)

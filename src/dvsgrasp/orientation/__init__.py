@@ -205,6 +205,10 @@ def estimate_orientation(
     line_std_px : float
         Events whose spread across their principal axis is below this (sensor pixels) lie on a single straight
         line: unreliable.
+    frame : {"sensor", "principal"}
+        Where the ROI box lies: along the sensor's rows and columns (``"sensor"``, the paper; the default of
+        ``prst`` and ``paper``) or along the principal axis of the events (``"principal"``, ours; the default of
+        ``combined``). In the principal frame the box, the 36 axes and so the answer turn with the object.
     select : bool
         For ``"combined"``: find the object's events first (:func:`~dvsgrasp.select.select_object`). False when
         the caller has done so already (:class:`dvsgrasp.chain.WindowChain`).
@@ -253,6 +257,7 @@ _PRST_DEFAULTS: dict[str, Any] = dict(
     margin=DEFAULT_MARGIN, stride=DEFAULT_STRIDE, mirror_step=2, edge_threshold=DEFAULT_EDGE_THRESHOLD,
     candidates=DEFAULT_CANDIDATES, perpendicular_tol_deg=15.0, min_symmetry=DEFAULT_MIN_SYMMETRY, refine=True,
     min_peak_symmetry=DEFAULT_MIN_PEAK_SYMMETRY, pad_square=True, min_events=10, line_std_px=0.5, select=True,
+    frame="sensor",
 )
 _OPTIONS = frozenset(_PRST_DEFAULTS)
 
@@ -261,9 +266,19 @@ PAPER_OPTIONS: dict[str, Any] = dict(margin=0, min_symmetry=0.0, edge_threshold=
                                      min_peak_symmetry=0.0)
 
 
+def _frame_deg(ev: np.ndarray, frame: str) -> float:
+    """The ROI frame's turn: 0 along the sensor (the paper), or the events' principal axis (ours)."""
+    if frame == "sensor":
+        return 0.0
+    if frame != "principal":
+        raise ValueError(f"frame must be 'sensor' or 'principal', got {frame!r}")
+    angle = pca_axis(ev["x"], ev["y"])[0]
+    return float(angle) if np.isfinite(angle) else 0.0
+
+
 def _roi_and_pca(ev: np.ndarray, o: dict[str, Any]) -> tuple[Any, int, float, np.ndarray, tuple[float, float], str]:
     """The spatial ROI, the PCA axis of its events, and the degeneracy reason ("" when none)."""
-    roi = roi_frame(ev, o["size"], o["fraction"], pad_square=o["pad_square"])
+    roi = roi_frame(ev, o["size"], o["fraction"], pad_square=o["pad_square"], frame_deg=_frame_deg(ev, o["frame"]))
     xi, yi = ev["x"][roi.inside], ev["y"][roi.inside]
     pca_angle, eig, mean = pca_axis(xi, yi)
     reason = ""
@@ -353,6 +368,11 @@ def _prst(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **options
     angle = grid_angle
     if o["refine"]:
         angle = grid_angle + refine_peak(sym, int(cand[j])) * (180.0 / n_axes)
+    turn = roi.frame_deg
+    if turn:  # frame angles to sensor angles; the axes stay in circular order, from the lowest
+        order = np.argsort(wrap_angle(axes + turn), kind="stable")
+        axes, sym = wrap_angle(axes + turn)[order], sym[order]
+        cand_deg, grid_angle, angle = wrap_angle(cand_deg + turn), float(wrap_angle(grid_angle + turn)), angle + turn
     return OrientationResult(
         angle_deg=wrap_angle(angle),
         reliable=not reason,
@@ -422,7 +442,9 @@ def _combined(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **opt
 
     Why: stray blobs and a second object pull the 98 % box and the symmetry off the object (the real pens), so
     the object is found first (:func:`~dvsgrasp.select.select_object`). On its events PRST finds the mirror
-    axes; a box-like or squat object has two strong ones, and W_D hardly tells them apart (a 1.2 : 1 box), so of
+    axes, in a ROI frame turned to the events' principal axis (``frame="principal"``): a box along the sensor's
+    rows changes with the object's angle, so the answer did not turn with the object (real windows turned in
+    software: 87 % of pairs, against 95 % in the principal frame, docs/orientation.md); a box-like or squat object has two strong ones, and W_D hardly tells them apart (a 1.2 : 1 box), so of
     the strong candidates (S at least ``COMBINED_MIN_SYMMETRY`` of the way up) the one along which the object
     is longest compared with its width wins. For a clearly elongated object (√(λ1/λ2) ≥ ``ELONGATED``) the long
     axis is the grasp axis too, so a symmetry axis more than 10° from it is a conflict: ``reliable=False``.
@@ -436,7 +458,7 @@ def _combined(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **opt
         used = ev if kept == len(ev) or kept < MIN_SELECTED else ev[sel.mask]
     else:  # the caller (the window chain) has selected the object's events already
         share, used = float("nan"), ev
-    r = _prst(used, sensor_size, n_events, **options)
+    r = _prst(used, sensor_size, n_events, **{"frame": "principal", **options})
     if r.reliable and len(r.candidates_deg) > 1:
         axes = list(r.axes_deg)
         idx = np.array([axes.index(a) for a in r.candidates_deg])
