@@ -64,7 +64,8 @@ def load_windows(source: str | None) -> tuple[str, list[np.ndarray], list[np.nda
     if raw:
         return f"{len(raw)} windows of {path}", raw, used
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-    from test_orientation_shapes import SHAPES, shape_events
+    from _shapes import shape_events
+    from test_orientation_shapes import SHAPES
 
     raw = [shape_events(s, a, seed=i) for i, (s, a) in enumerate((s, a) for s in SHAPES for a in range(-90, 90, 15))]
     return f"{len(raw)} analytic-shape windows", raw, raw

@@ -15,6 +15,16 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
+from scipy.stats import rankdata
+
+
+def roc_auc_score(positive: np.ndarray, score: np.ndarray) -> float:
+    """Area under the ROC curve of ``score`` for the boolean labels ``positive`` (ties count one half): the
+    Mann-Whitney U over the product of the two class sizes."""
+    positive = np.asarray(positive, dtype=bool)
+    ranks = rankdata(score)
+    n1, n0 = int(positive.sum()), int((~positive).sum())
+    return float((ranks[positive].sum() - n1 * (n1 + 1) / 2) / (n1 * n0))
 
 
 def main() -> int:
@@ -24,7 +34,6 @@ def main() -> int:
     args = ap.parse_args()
 
     import torch
-    from sklearn.metrics import roc_auc_score
 
     from dvsgrasp.grasp import GRASPS, default_model_dir, load_grasp_data, paper_rule_correct, read_metadata
     from dvsgrasp.grasp._train import load_network, split_windows

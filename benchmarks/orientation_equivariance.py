@@ -19,7 +19,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from test_orientation_shapes import shape_events  # noqa: E402
+from _shapes import shape_events  # noqa: E402
 
 from dvsgrasp.evaluate._real import EQUIVARIANCE_ANGLES, TOLERANCE_DEG, rotate_events  # noqa: E402
 from dvsgrasp.orientation import METHODS, angle_error, estimate_orientation  # noqa: E402

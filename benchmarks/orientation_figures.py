@@ -62,7 +62,7 @@ def main(argv=None) -> int:
                 shutil.copy(Path(tmp) / name, out / name)
 
     sys.path.insert(0, str(ROOT / "tests"))
-    from test_orientation_shapes import shape_events
+    from _shapes import shape_events
 
     res = estimate_orientation(shape_events("can", 25.0))
     fig = prst_diagnostics_figure(res, f"analytic can outline at +25°: PRST+NDIST {res.angle_deg:+.1f}°")

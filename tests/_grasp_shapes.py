@@ -11,7 +11,9 @@ from pathlib import Path
 
 import numpy as np
 
-from dvsgrasp.events import Recording, make_events
+from dvsgrasp.events import Recording
+
+from _shapes import shape_events as _outline_events
 
 # class -> (kind, half-width, half-height) of the upright shape, in sensor pixels
 SHAPES = {
@@ -26,43 +28,13 @@ SHAPES = {
 }
 
 
-def outline_points(kind: str, a: float, b: float, n: int, rng: np.random.Generator) -> np.ndarray:
-    """``n`` points (x, y) on the outline of an upright shape centred at the origin."""
-    if kind == "ellipse":
-        t = rng.uniform(0, 2 * np.pi, n)
-        return np.stack([a * np.cos(t), b * np.sin(t)], axis=1)
-    per = 4 * (a + b)
-    s = rng.uniform(0, per, n)
-    x = np.empty(n)
-    y = np.empty(n)
-    e1, e2, e3 = 2 * a, 2 * a + 2 * b, 4 * a + 2 * b
-    m = s < e1
-    x[m], y[m] = -a + s[m], -b
-    m = (s >= e1) & (s < e2)
-    x[m], y[m] = a, -b + (s[m] - e1)
-    m = (s >= e2) & (s < e3)
-    x[m], y[m] = a - (s[m] - e2), b
-    m = s >= e3
-    x[m], y[m] = -a, b - (s[m] - e3)
-    return np.stack([x, y], axis=1)
-
-
 def shape_events(
     cls: str, angle_deg: float, n: int = 2000, seed: int = 0, centre=(64.0, 64.0), jitter: float = 0.6, scale: float = 1.0
 ) -> np.ndarray:
-    """One window of ``n`` events on the outline of ``cls``'s shape, its axis rotated by ``angle_deg``."""
-    rng = np.random.default_rng(seed)
+    """One window of ``n`` events on the outline of ``cls``'s stand-in shape, its axis rotated by ``angle_deg``
+    (the shared generator of ``_shapes.py``)."""
     kind, a, b = SHAPES[cls]
-    pts = outline_points(kind, a * scale, b * scale, n, rng) + rng.normal(0, jitter, (n, 2))
-    th = np.deg2rad(angle_deg)
-    c, s = np.cos(th), np.sin(th)
-    # counter-clockwise by θ: the upright axis (0, 1) goes to (−sin θ, cos θ), as the convention says
-    x = pts[:, 0] * c - pts[:, 1] * s + centre[0]
-    y = pts[:, 0] * s + pts[:, 1] * c + centre[1]
-    x = np.clip(np.rint(x), 0, 127).astype(np.int16)
-    y = np.clip(np.rint(y), 0, 127).astype(np.int16)
-    t = np.cumsum(rng.integers(1, 20, n)).astype(np.int64)
-    return make_events(t, x, y, rng.integers(0, 2, n))
+    return _outline_events(f"{kind}:{a}:{b}", angle_deg, n, seed=seed, centre=centre, jitter=jitter, scale=scale)
 
 
 def write_tiny_benchmark(root: Path, classes=("bottle", "pen", "mobile_phone", "spoon"), instances=2, windows=6) -> Path:

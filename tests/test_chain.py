@@ -12,7 +12,7 @@ from dvsgrasp.chain import WindowChain
 from dvsgrasp.events import make_events
 from dvsgrasp.pipeline import Pipeline, PipelineConfig
 from dvsgrasp.simulate import simulate_recording
-from test_orientation_shapes import shape_events
+from _shapes import shape_events
 
 
 def test_the_docstring_examples_run():

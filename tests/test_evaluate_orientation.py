@@ -12,7 +12,7 @@ from dvsgrasp.cli import main
 from dvsgrasp.events import Recording
 from dvsgrasp.evaluate import OrientationConfig, accuracy_by_class, evaluate_orientation, orientation_records, orientation_table
 from dvsgrasp.io import write_events
-from test_orientation_shapes import shape_events
+from _shapes import shape_events
 
 
 @pytest.fixture(scope="module")

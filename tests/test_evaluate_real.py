@@ -12,7 +12,7 @@ from dvsgrasp.evaluate._real import real_results, rotate_events, write_real_repo
 from dvsgrasp.labels import apply_corrections, new_labels, parse_corrections, write_labels
 from dvsgrasp.orientation import angle_error, estimate_orientation
 from test_labels import ANGLES, turning_recording
-from test_orientation_shapes import shape_events
+from _shapes import shape_events
 
 
 def test_rotate_events_turns_the_axis_counter_clockwise():

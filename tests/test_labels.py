@@ -13,7 +13,7 @@ from dvsgrasp.events import Recording
 from dvsgrasp.labels import (LabelError, apply_corrections, dominant_line_deg, largest_blob, new_labels,
                              parse_corrections, parse_ranges, read_labels, write_labels)
 from dvsgrasp.orientation import angle_error
-from test_orientation_shapes import shape_events
+from _shapes import shape_events
 
 ANGLES = [-80.0, -50.0, -20.0, 10.0, 40.0, 70.0]
 

@@ -12,7 +12,8 @@ from dvsgrasp.events import Recording, make_events
 from dvsgrasp.orientation import OrientationResult, angle_error, wrap_angle
 from dvsgrasp.orientation._prst import symmetry_curve_reference
 from dvsgrasp.windows import BackgroundActivityFilter
-from test_orientation_shapes import SHAPES, shape_events
+from _shapes import shape_events
+from test_orientation_shapes import SHAPES
 
 
 def test_angle_helpers():

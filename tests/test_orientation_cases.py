@@ -7,7 +7,7 @@ import pytest
 
 from dvsgrasp.orientation import METHODS, angle_error, estimate_orientation, register_method
 from dvsgrasp.orientation import OrientationResult
-from test_orientation_shapes import shape_events
+from _shapes import shape_events
 
 ANGLES = [-75.0, -40.0, -10.0, 20.0, 55.0, 85.0]
 

@@ -10,7 +10,7 @@ from dvsgrasp.events import make_events
 from dvsgrasp.io import read_events
 from dvsgrasp.pipeline import Fuser, Pipeline, PipelineConfig, WindowDecision
 from dvsgrasp.select import DEFAULT_MAX_COVERAGE, select_object
-from test_orientation_shapes import shape_events
+from _shapes import shape_events
 
 
 def _texture(n: int = 2000, seed: int = 0, size: tuple[int, int] = (128, 128)) -> np.ndarray:

@@ -11,7 +11,7 @@ import dvsgrasp.orientation
 import dvsgrasp.select
 from dvsgrasp.events import make_events
 from dvsgrasp.select import select_object
-from test_orientation_shapes import shape_events
+from _shapes import shape_events
 
 
 def _join(*parts):

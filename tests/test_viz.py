@@ -48,3 +48,32 @@ def test_png_and_gif(tmp_path):
         assert im.format == "GIF" and im.n_frames == 5
     with pytest.raises(FormatError):
         save_gif(tmp_path / "b.gif", [])
+
+
+def test_figures_leave_the_callers_matplotlib_alone(tmp_path):
+    # library functions build Figure objects: they neither switch the backend nor import pyplot (whose global
+    # registry keeps every figure alive until it is closed)
+    import subprocess
+    import sys
+
+    code = f"""
+import sys, matplotlib
+matplotlib.use("svg")
+import numpy as np
+from dvsgrasp.viz import event_frame_rgb, render_figure, prst_diagnostics_figure, save_png
+from dvsgrasp.evaluate._orientation import _line_chart
+from dvsgrasp.orientation import estimate_orientation
+from dvsgrasp.events import make_events
+rng = np.random.default_rng(0)
+ev = make_events(np.arange(500), rng.integers(40, 80, 500), rng.integers(30, 90, 500), rng.integers(0, 2, 500))
+save_png(r"{tmp_path / 'a.png'}", ev, sensor_size=(128, 128))
+render_figure(event_frame_rgb(ev, (128, 128))).savefig(r"{tmp_path / 'b.png'}")
+prst_diagnostics_figure(estimate_orientation(ev)).savefig(r"{tmp_path / 'c.png'}")
+from pathlib import Path
+_line_chart(Path(r"{tmp_path / 'd.png'}"), [1, 2], {{"combined": [0.5, 0.6]}}, "x", "t")
+assert matplotlib.get_backend() == "svg", matplotlib.get_backend()
+assert "matplotlib.pyplot" not in sys.modules
+"""
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert all((tmp_path / f"{c}.png").stat().st_size > 1000 for c in "abcd")

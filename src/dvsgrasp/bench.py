@@ -277,15 +277,13 @@ def startup_seconds(runs: int = 3) -> float:
 
 
 def _plot(result: dict[str, Any], path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     sets = result["sets"]
     names = [s for s in (*STAGES, *REFERENCE_STAGES) if any(s in r["stages"] for r in sets.values())]
     names += sorted({s for r in sets.values() for s in r["stages"] if s.startswith("orientation_") and s not in names})
-    fig, ax = plt.subplots(figsize=(10, 4.5))
+    fig = Figure(figsize=(10, 4.5))
+    ax = fig.subplots()
     width = 0.8 / max(len(sets), 1)
     for j, (label, r) in enumerate(sets.items()):
         med = [r["stages"].get(n, {}).get("median_ms", np.nan) for n in names]
@@ -302,4 +300,3 @@ def _plot(result: dict[str, Any], path: Path) -> None:
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=90)
-    plt.close(fig)

@@ -82,17 +82,15 @@ def _simulate_sample(out: Path, seed: int) -> list[DemoFile]:
 
 
 def _figure(f: DemoFile, window_events: np.ndarray, sensor_size: tuple[int, int], out: Path) -> Path:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     from .grasp import GRASPS
     from .orientation import estimate_orientation
     from .viz import event_frame_rgb
 
     res = estimate_orientation(window_events, sensor_size)
-    fig, axes = plt.subplots(1, 3, figsize=(13, 4.2))
+    fig = Figure(figsize=(13, 4.2))
+    axes = fig.subplots(1, 3)
     ax = axes[0]
     ax.imshow(event_frame_rgb(window_events, sensor_size), origin="lower", interpolation="nearest")
     if res.roi is not None and np.isfinite(res.angle_deg):
@@ -146,7 +144,6 @@ def _figure(f: DemoFile, window_events: np.ndarray, sensor_size: tuple[int, int]
     fig.tight_layout()
     path = out / f"{f.path.stem}.png"
     fig.savefig(path, dpi=90)
-    plt.close(fig)
     return path
 
 

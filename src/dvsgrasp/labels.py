@@ -509,10 +509,7 @@ def write_sheets(recording: Recording, labels: Labels, out_dir: str | os.PathLik
     when the proposal is flagged for review), the PRST (dotted) and PCA (dashed) estimates thin behind it, and a
     title ``k  angle  rule``. Rejected windows are titled with the reason. Returns the HTML page's path.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     from .viz import axis_segment, event_frame_rgb
 
@@ -526,7 +523,8 @@ def write_sheets(recording: Recording, labels: Labels, out_dir: str | os.PathLik
     rows = -(-per_page // cols)
     for p0 in range(0, len(wins), per_page):
         page = wins[p0 : p0 + per_page]
-        fig, axes = plt.subplots(rows, cols, figsize=(2.3 * cols, 2.7 * rows), squeeze=False)
+        fig = Figure(figsize=(2.3 * cols, 2.7 * rows))
+        axes = fig.subplots(rows, cols, squeeze=False)
         for ax in axes.ravel():
             ax.axis("off")
         for ax, lab in zip(axes.ravel(), page):
@@ -568,7 +566,6 @@ def write_sheets(recording: Recording, labels: Labels, out_dir: str | os.PathLik
         fig.tight_layout(rect=(0, 0, 1, 0.97))
         name = f"sheet_{p0 // per_page:02d}.png"
         fig.savefig(out / name, dpi=80)
-        plt.close(fig)
         pages.append(name)
     rows_html = "\n".join(
         f"<tr><td>{w.window}</td><td>{w.t_start_us}</td><td>{w.status}</td><td>"

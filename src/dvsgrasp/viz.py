@@ -82,9 +82,6 @@ def event_frame_rgb(events: Any, sensor_size: tuple[int, int] | None = None) -> 
 
 def render_figure(image: np.ndarray, title: str | None = None, scale: float = 4.0, legend: bool = True) -> Any:
     """A matplotlib Figure showing ``image`` (y up) with axis labels, a title and an ON/OFF legend."""
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
     from matplotlib.figure import Figure
     from matplotlib.patches import Patch
 
@@ -200,9 +197,10 @@ def draw_orientation(ax: Any, events: Any, sensor_size: tuple[int, int], results
 
 def prst_diagnostics_figure(result: Any, title: str = "") -> Any:
     """A figure of one PRST+NDIST estimate: the ROI frame, I_s with the candidate axes, S(θ), the chosen W_k."""
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
-    fig, axes = plt.subplots(1, 4, figsize=(15, 3.9))
+    fig = Figure(figsize=(15, 3.9))
+    axes = fig.subplots(1, 4)
     n = result.smoothed.shape[0]
     axes[0].imshow(result.roi.image, origin="lower", cmap="gray_r", extent=(0, n, 0, n))
     turn = result.roi.frame_deg  # the frame images show frame angles: sensor angles minus the frame's turn

@@ -250,12 +250,12 @@ def evaluate_decisions(dataset_dir: str | Path, report_dir: str | Path, model_di
 
 
 def _plot(results: Sequence[dict[str, Any]], current: dict[str, Any], chosen: dict[str, Any], path: Path) -> None:
-    import matplotlib
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.3), sharey=True)
+    fig = Figure(figsize=(11, 4.3))
+    axes = fig.subplots(1, 2, sharey=True)
     for ax, split in zip(axes, ("seen", "unseen")):
         rs = [r for r in results if r["split"] == split]
         if not rs:
@@ -271,11 +271,10 @@ def _plot(results: Sequence[dict[str, Any]], current: dict[str, Any], chosen: di
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     axes[0].set_ylabel("wrong commands (% of commands issued)")
-    sm = plt.cm.ScalarMappable(cmap="viridis", norm=plt.Normalize(0.5, 0.95))
+    sm = ScalarMappable(cmap="viridis", norm=Normalize(0.5, 0.95))
     fig.colorbar(sm, ax=axes, label="min_confidence")
     fig.suptitle("Commands issued vs wrong commands, one point per threshold setting")
     fig.savefig(path, dpi=90, bbox_inches="tight")
-    plt.close(fig)
 
 
 def _plot_time(results: Sequence[dict[str, Any]], path: Path) -> None:

@@ -47,17 +47,12 @@ def _split_of(data: GraspData, meta: dict[str, Any]) -> dict[str, np.ndarray]:
 
 
 def _confusion_figure(path: Path, panels: list[tuple[str, np.ndarray, list[str]]]) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
     from matplotlib.patches import Rectangle
 
     heights = [max(len(c), 3) for _, _, c in panels]
-    fig, axes = plt.subplots(
-        2, 2, figsize=(10, 0.32 * (heights[0] + heights[1]) + 3.2),
-        gridspec_kw={"height_ratios": [heights[0], heights[1]]}, squeeze=False,
-    )
+    fig = Figure(figsize=(10, 0.32 * (heights[0] + heights[1]) + 3.2))
+    axes = fig.subplots(2, 2, gridspec_kw={"height_ratios": [heights[0], heights[1]]}, squeeze=False)
     for ax, (title, counts, classes) in zip(axes.T.ravel(), panels):
         frac = counts / np.maximum(counts.sum(1, keepdims=True), 1)
         ax.imshow(frac, cmap="Greys", vmin=0, vmax=1, aspect="auto")
@@ -74,16 +69,13 @@ def _confusion_figure(path: Path, panels: list[tuple[str, np.ndarray, list[str]]
     fig.suptitle("Grasp decisions per class, % of windows (green box = a grasp Table I assigns)", fontsize=11)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def _calibration_figure(path: Path, curves: list[tuple[str, str, dict[str, np.ndarray], float]]) -> None:
-    import matplotlib
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4.6), sharey=True)
+    fig = Figure(figsize=(10, 4.6))
+    axes = fig.subplots(1, 2, sharey=True)
     for ax, column in zip(axes, _COLUMNS):
         ax.plot([0, 1], [0, 1], ls=":", c="grey", label="perfectly calibrated")
         for name, col, c, ece in curves:
@@ -101,7 +93,6 @@ def _calibration_figure(path: Path, curves: list[tuple[str, str, dict[str, np.nd
     fig.suptitle("Reliability diagrams (10 equal-width bins)", fontsize=11)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def evaluate_grasp(

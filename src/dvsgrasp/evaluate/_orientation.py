@@ -268,16 +268,14 @@ _COLORS = {"combined": "#1e8449", "prst": "#c0392b", "paper": "#e59866", "pca": 
 
 
 def _bar_chart(path: Path, rows: list[dict[str, Any]], title: str) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     classes = [r for r in rows if r["class"] not in ("class mean",)]
     methods = [m for m in _methods() if m in classes[0]]
     x = np.arange(len(classes))
     wbar = 0.8 / len(methods)
-    fig, ax = plt.subplots(figsize=(14, 4.8))
+    fig = Figure(figsize=(14, 4.8))
+    ax = fig.subplots()
     for i, m in enumerate(methods):
         off = (i - (len(methods) - 1) / 2) * wbar
         ax.bar(x + off, [100 * r[m] for r in classes], wbar, label=method_label(m), color=_COLORS.get(m))
@@ -293,17 +291,14 @@ def _bar_chart(path: Path, rows: list[dict[str, Any]], title: str) -> None:
     ax.grid(axis="y", alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def _line_chart(path: Path, xs: Sequence[float], series: dict[str, Sequence[float]], xlabel: str, title: str,
                 log_x: bool = False, hline: float | None = None) -> None:
-    import matplotlib
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    fig = Figure(figsize=(6.4, 4.2))
+    ax = fig.subplots()
     for m, ys in series.items():
         ax.plot(xs, [100 * y for y in ys], marker="o", label=method_label(m), color=_COLORS.get(m))
     if hline is not None:
@@ -320,7 +315,6 @@ def _line_chart(path: Path, xs: Sequence[float], series: dict[str, Sequence[floa
     ax.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def evaluate_orientation(

@@ -359,10 +359,7 @@ def save_contact_sheet(
 
     Rows are classes, columns instance × pose; each tile is the recording's second 2000-event window.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
     from matplotlib.patches import Patch
 
     labels = list(labels)
@@ -370,8 +367,8 @@ def save_contact_sheet(
     classes = list(dict.fromkeys(c for c, _, _ in labels))
     cols = list(dict.fromkeys((i, p) for _, i, p in labels))
     tile = {(c, i, p): f for (c, i, p), f in zip(labels, frames)}
-    fig, axes = plt.subplots(len(classes), len(cols), figsize=(1.25 * len(cols) + 1.4, 1.25 * len(classes) + 0.9),
-                             squeeze=False)
+    fig = Figure(figsize=(1.25 * len(cols) + 1.4, 1.25 * len(classes) + 0.9))
+    axes = fig.subplots(len(classes), len(cols), squeeze=False)
     for r, c in enumerate(classes):
         for k, (i, p) in enumerate(cols):
             ax = axes[r][k]
@@ -392,4 +389,3 @@ def save_contact_sheet(
     fig.tight_layout(rect=(0, 0.25 / fig.get_figheight(), 1, top))
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=72)
-    plt.close(fig)
