@@ -64,3 +64,21 @@ def test_the_trade_off_is_also_chosen_on_a_validation_split_and_reported_on_the_
     assert {r["split"] for r in seq} == {"seen", "unseen", VALIDATION, SEEN_TEST}
     assert "## Time to command: the sequential rule" in (tmp_path / "decisions.md").read_text()
     assert (tmp_path / "time_to_command.png").stat().st_size > 10_000
+    # compute, then render: the pipeline run on two shards of the recordings, merged in either order, gives the
+    # same report as the whole
+    from dvsgrasp.evaluate import decision_windows, merge_decision_windows, write_decisions_report
+
+    whole = decision_windows(data, progress=False)
+    half = len(whole.rows) // 2
+    a = decision_windows(data, rows=whole.rows[:half], progress=False)
+    b = decision_windows(data, rows=whole.rows[half:], progress=False)
+    for parts in ((a, b), (b, a)):
+        out = tmp_path / f"merged_{parts[0] is b}"
+        assert write_decisions_report(merge_decision_windows(parts), out) == res
+        assert (out / "decisions.md").read_text() == (tmp_path / "decisions.md").read_text()
+    # the replays on two processes give the same report
+    assert write_decisions_report(whole, tmp_path / "two", workers=2) == res
+    import pytest
+
+    with pytest.raises(ValueError, match="share recordings"):
+        merge_decision_windows([a, a])

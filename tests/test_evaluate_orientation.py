@@ -48,6 +48,26 @@ def test_records_and_table(tiny_benchmark):
     assert sorted(rec2.tolist()) == sorted(rec.tolist())
 
 
+def test_shards_merge_into_the_report_of_the_whole(tiny_benchmark, tmp_path):
+    # compute, then render: the records of two shards of the manifest, concatenated in either order, give the
+    # same files and numbers as the records of the whole
+    from dvsgrasp.evaluate import write_orientation_report
+    from dvsgrasp.simulate import read_manifest
+
+    rows = read_manifest(tiny_benchmark)
+    cfgs = (OrientationConfig(2000, 10_000), OrientationConfig(2000, 0), OrientationConfig(1000, 10_000))
+    kw = dict(window_sizes=(1000, 2000), tolerances=(1, 5, 10))
+    whole = write_orientation_report(orientation_records(tiny_benchmark, cfgs), tmp_path / "whole", **kw)
+    a = orientation_records(tiny_benchmark, cfgs, rows=rows[::2])
+    b = orientation_records(tiny_benchmark, cfgs, rows=rows[1::2])
+    assert len(a) and len(b)
+    merged = write_orientation_report(np.concatenate([b, a]), tmp_path / "merged", **kw)
+    assert merged == whole and set(whole["noise"]) == {"off", "dt=10000"}
+    for name in ("table_ii.md", "orientation_tolerance.csv", "orientation_window_size.csv", "orientation_windows.csv",
+                 "orientation_results.json"):
+        assert (tmp_path / "merged" / name).read_bytes() == (tmp_path / "whole" / name).read_bytes(), name
+
+
 def test_evaluate_writes_the_tables_and_curves(tiny_benchmark, tmp_path):
     res = evaluate_orientation(tiny_benchmark, tmp_path, window_sizes=(1000, 2000), tolerances=(1, 5, 10),
                                noise_dt_us=0, progress=False, ablation={"grid only": {"refine": False}})

@@ -43,6 +43,30 @@ def test_tables_and_figures(evaluated):
     assert "Ceiling of the exact set" in (report / "grasp_sets.md").read_text()
 
 
+def test_shards_of_the_test_windows_merge_into_the_report_of_the_whole(evaluated, tmp_path):
+    # compute, then render: the test windows scored in two shards (by recording), merged in either order, give
+    # the numbers and files of the whole
+    import numpy as np
+
+    from dvsgrasp.evaluate import grasp_scores, merge_grasp_scores, write_grasp_report
+    from dvsgrasp.grasp import load_grasp_data
+
+    root, model, report, res = evaluated
+    data = load_grasp_data(root, orientation="truth", progress=False)
+    whole = write_grasp_report(grasp_scores(data, model, ks=(1, 2, 3)), tmp_path / "whole")
+    recs = np.unique(data.recordings)
+    a = grasp_scores(data, model, ks=(1, 2, 3), test_recordings=recs[::2])
+    b = grasp_scores(data, model, ks=(1, 2, 3), test_recordings=recs[1::2])
+    assert len(a.classes) and len(b.classes)
+    merged = write_grasp_report(merge_grasp_scores([b, a]), tmp_path / "merged")
+    assert json.dumps(merged, sort_keys=True, default=float) == json.dumps(whole, sort_keys=True, default=float)
+    for name in ("table_iii.md", "grasp_sets.md", "grasp_per_class.csv", "grasp_results.json"):
+        assert (tmp_path / "merged" / name).read_bytes() == (tmp_path / "whole" / name).read_bytes(), name
+    assert (tmp_path / "whole" / "table_iii.md").read_text() == (report / "table_iii.md").read_text()
+    with pytest.raises(ValueError, match="share windows"):
+        merge_grasp_scores([a, a])
+
+
 def test_html_report(evaluated):
     from dvsgrasp.evaluate._grasp import grasp_report_section
     from dvsgrasp.evaluate._report import write_index

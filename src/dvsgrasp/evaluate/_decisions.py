@@ -10,6 +10,11 @@ cautious of those within 2 points of it); the *unseen* classes
 then show how that choice carries over to objects the model never saw. Because that choice is reported on the
 approaches it was made on, the same rule is also applied on a validation split — the seen held-out instance's
 front pose chooses, its back pose and the unseen classes report (``validation`` in ``decisions.json``).
+
+Compute, then render: :func:`decision_windows` runs the pipeline (the slow part, one task per recording) and
+returns :class:`DecisionWindows`; shards of the manifest merge exactly (:func:`merge_decision_windows`), and
+:func:`write_decisions_report` replays the fuser and writes every table and figure from them.
+:func:`evaluate_decisions` is the two in a row.
 """
 
 from __future__ import annotations
@@ -17,7 +22,7 @@ from __future__ import annotations
 import csv
 import itertools
 import json
-from dataclasses import asdict, replace
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -26,7 +31,8 @@ import numpy as np
 from ..grasp._onnx import worker_model
 
 
-__all__ = ["held_out_rows", "approach_windows", "sweep_fusion", "evaluate_decisions", "decisions_report_section"]
+__all__ = ["held_out_rows", "approach_windows", "sweep_fusion", "DecisionWindows", "decision_windows",
+           "merge_decision_windows", "write_decisions_report", "evaluate_decisions", "decisions_report_section"]
 
 TOLERANCE_DEG = 10.0
 #: The seen held-out approaches split in two, so that a threshold choice is reported on approaches it was not made on.
@@ -127,22 +133,36 @@ def _summary(setting: dict[str, Any], outcomes: Sequence[tuple[Any, ...]], split
     return results
 
 
+def _replay_many(task: tuple[Any, ...]) -> list[list[tuple[Any, ...]]]:
+    """:func:`_replay` under several settings (a task of :func:`map_tasks`: one chunk of a sweep)."""
+    windows, rows, configs = task
+    return [_replay(windows, rows, cfg) for cfg in configs]
+
+
 def sweep_fusion(windows: Sequence[Sequence[Any]], rows: Sequence[dict[str, Any]], base: Any,
-                 grid: dict[str, Sequence[Any]] = GRID, views: Sequence[Sequence[str]] | None = None) -> Any:
+                 grid: dict[str, Sequence[Any]] = GRID, views: Sequence[Sequence[str]] | None = None,
+                 scheduler: str = "processes", workers: int = 1) -> Any:
     """Replay the fuser under every threshold combination; one result row per (setting, split).
 
     ``views``: other ways to split the same approaches (one split name per row each); then one list of result rows
-    per view is returned, from a single replay per setting.
+    per view is returned, from a single replay per setting. ``scheduler``, ``workers``: where the replays run, in
+    ``workers`` chunks of settings (:func:`dvsgrasp.executor.map_tasks`; the same rows for every scheduler).
     """
+    from ..executor import map_tasks
+
     labels = [[r["split"] for r in rows]] if views is None else list(views)
     results: list[list[dict[str, Any]]] = [[] for _ in labels]
     keys = list(grid)
-    for values in itertools.product(*(grid[k] for k in keys)):
-        setting = dict(zip(keys, values))
-        mw = setting.get("min_windows", base.min_windows)
-        outcomes = _replay(windows, rows, replace(base, **setting, fuse_windows=max(base.fuse_windows, mw)))
+    settings = [dict(zip(keys, values)) for values in itertools.product(*(grid[k] for k in keys))]
+    configs = [replace(base, **st, fuse_windows=max(base.fuse_windows, st.get("min_windows", base.min_windows)))
+               for st in settings]
+    n = max(1, min(int(workers), len(configs)))
+    chunks = [configs[i::n] for i in range(n)]  # interleaved: the chunks cost about the same
+    done = list(map_tasks(_replay_many, [(windows, rows, c) for c in chunks], scheduler, n))
+    outcomes = [done[i % n][i // n] for i in range(len(configs))]
+    for setting, out_setting in zip(settings, outcomes):
         for out, splits in zip(results, labels):
-            out += _summary(setting, outcomes, splits)
+            out += _summary(setting, out_setting, splits)
     return results[0] if views is None else results
 
 
@@ -164,24 +184,69 @@ def choose_default(results: Sequence[dict[str, Any]], split: str = "seen", max_w
     return max(near, key=lambda r: (r["min_windows"], r["min_agreement"], r["min_confidence"], -r["max_spread_deg"]))
 
 
-def evaluate_decisions(dataset_dir: str | Path, report_dir: str | Path, model_dir: str | Path | None = None,
-                       max_wrong: float = 0.01, progress: bool = True, scheduler: str = "processes",
-                       workers: int = 1) -> dict[str, Any]:
-    """Run the trade-off on a benchmark; write ``decisions.csv``, ``decisions.md``, ``decisions.json``,
-    ``decisions.png`` and ``time_to_command.png`` into ``report_dir``; return the numbers. ``scheduler`` and
-    ``workers``: where the pipeline runs over the recordings (:func:`dvsgrasp.executor.map_tasks`)."""
+@dataclass(frozen=True)
+class DecisionWindows:
+    """What the decisions table is computed from: the held-out recordings (manifest rows) and, for each, the
+    pipeline's window decisions at the :class:`~dvsgrasp.pipeline.PipelineConfig` defaults."""
+
+    rows: tuple[dict[str, Any], ...]
+    windows: tuple[tuple[Any, ...], ...]
+
+
+def decision_windows(dataset_dir: str | Path, model_dir: str | Path | None = None, *,
+                     rows: Sequence[dict[str, Any]] | None = None, progress: bool = True,
+                     scheduler: str = "processes", workers: int = 1) -> DecisionWindows:
+    """Run the pipeline once over every held-out recording of a benchmark (or over ``rows``, a shard of them).
+    ``scheduler`` and ``workers``: where (:func:`dvsgrasp.executor.map_tasks`; the same result for every one)."""
     from ..pipeline import PipelineConfig
     from ..simulate import read_manifest
 
+    if rows is None:
+        rows = held_out_rows(read_manifest(Path(dataset_dir) / "manifest.jsonl"))
+    windows = approach_windows(dataset_dir, rows, model_dir, PipelineConfig(), progress, scheduler, workers)
+    return DecisionWindows(tuple(rows), tuple(tuple(w) for w in windows))
+
+
+def merge_decision_windows(parts: Sequence[DecisionWindows]) -> DecisionWindows:
+    """Shards (disjoint sets of recordings) as one: their recordings in the order given. Every number of
+    :func:`write_decisions_report` is a sum or a median over recordings, so the merged report is the report of the
+    whole, exactly, whatever order the shards come in (tested)."""
+    rows = tuple(r for p in parts for r in p.rows)
+    files = [r["file"] for r in rows]
+    if len(set(files)) != len(files):
+        raise ValueError("merge_decision_windows: the shards share recordings")
+    return DecisionWindows(rows, tuple(w for p in parts for w in p.windows))
+
+
+def evaluate_decisions(dataset_dir: str | Path, report_dir: str | Path, model_dir: str | Path | None = None,
+                       max_wrong: float = 0.01, progress: bool = True, scheduler: str = "processes",
+                       workers: int = 1) -> dict[str, Any]:
+    """Run the trade-off on a benchmark (:func:`decision_windows`, then :func:`write_decisions_report`); return
+    the numbers. ``scheduler`` and ``workers``: where the pipeline runs over the recordings and the fuser's replays."""
+    dw = decision_windows(dataset_dir, model_dir, progress=progress, scheduler=scheduler, workers=workers)
+    return write_decisions_report(dw, report_dir, max_wrong, scheduler=scheduler, workers=workers)
+
+
+def write_decisions_report(dw: DecisionWindows, report_dir: str | Path, max_wrong: float = 0.01, *,
+                           scheduler: str = "processes", workers: int = 1) -> dict[str, Any]:
+    """Replay the fuser over ``dw`` under every setting; write ``decisions.csv``, ``decisions.md``,
+    ``decisions.json``, ``decisions.png`` and ``time_to_command.png`` into ``report_dir``; return the numbers.
+    ``scheduler``, ``workers``: where the replays run (:func:`sweep_fusion`)."""
+    from ..pipeline import PipelineConfig
+
     report = Path(report_dir)
-    rows = held_out_rows(read_manifest(Path(dataset_dir) / "manifest.jsonl"))
+    report.mkdir(parents=True, exist_ok=True)
+    # a fixed order of the recordings, so that shards merged in any order give the same report
+    order = sorted(range(len(dw.rows)), key=lambda i: dw.rows[i]["file"])
+    rows = [dw.rows[i] for i in order]
+    windows = [list(dw.windows[i]) for i in order]
     base = PipelineConfig()
-    windows = approach_windows(dataset_dir, rows, model_dir, base, progress, scheduler, workers)
     # A choice that is not reported on the approaches it was made on: the seen held-out instance's front pose
     # chooses, its back pose and the unseen classes report.
     vsplits = [(VALIDATION if r["pose"] == "front" else SEEN_TEST) if r["split"] == "seen" else r["split"]
                for r in rows]
-    results, vresults = sweep_fusion(windows, rows, base, views=[[r["split"] for r in rows], vsplits])
+    par = dict(scheduler=scheduler, workers=workers)
+    results, vresults = sweep_fusion(windows, rows, base, views=[[r["split"] for r in rows], vsplits], **par)
     chosen = choose_default(results, "seen", max_wrong)
     setting = {k: chosen[k] for k in GRID}
     current = {k: getattr(base, k) for k in GRID}
@@ -198,11 +263,11 @@ def evaluate_decisions(dataset_dir: str | Path, report_dir: str | Path, model_di
     from ..grasp import DECISION_RULES
 
     other = {rule: {r["split"]: r for r in sweep_fusion(windows, rows, replace(base, grasp_rule=rule),
-                                                         {k: [current[k]] for k in GRID})}
+                                                         {k: [current[k]] for k in GRID}, **par)}
              for rule in DECISION_RULES if rule != base.grasp_rule}
     sequential = []
     for grid in SEQUENTIAL:
-        seq, vseq = sweep_fusion(windows, rows, base, grid, views=[[r["split"] for r in rows], vsplits])
+        seq, vseq = sweep_fusion(windows, rows, base, grid, views=[[r["split"] for r in rows], vsplits], **par)
         sequential += seq + [r for r in vseq if r["split"] != "unseen"]  # unseen is in seq already
     with open(report / "decisions.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(results[0]))

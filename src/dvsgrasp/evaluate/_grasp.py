@@ -18,6 +18,7 @@ holds only recordings training never saw. Written into the report folder:
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -30,7 +31,8 @@ from ..grasp._onnx import default_model_dir, load_model
 from ..taxonomy import CLASSES, GRASPS, TABLE_I, UNSEEN_CLASSES
 from ._tables import _md_table, _pct, _write_csv
 
-__all__ = ["evaluate_grasp", "grasp_report_section", "PAPER_TABLE_III"]
+__all__ = ["evaluate_grasp", "GraspScores", "grasp_scores", "merge_grasp_scores", "write_grasp_report",
+           "grasp_report_section", "PAPER_TABLE_III"]
 
 #: The paper's Table III (percent): paper's rule, CNN3 and k-NN (k = 2).
 PAPER_TABLE_III = {"seen": {"CNN3": 98.36, "k-NN (k=2)": 95.11}, "unseen": {"CNN3": 99.47, "k-NN (k=2)": 90.93}}
@@ -95,6 +97,92 @@ def _calibration_figure(path: Path, curves: list[tuple[str, str, dict[str, np.nd
     fig.savefig(path, dpi=110)
 
 
+@dataclass(frozen=True, eq=False)
+class GraspScores:
+    """What Table III is computed from: every test window's scores, one row per window.
+
+    ``columns`` ("seen" / "unseen"), ``classes``, ``recordings`` and ``windows`` (manifest line and window index:
+    a window's identity); ``scores`` maps each classifier of the table to its ``(n, 3)`` probabilities;
+    ``knn_k`` maps k to the k-NN's; ``thresholds`` each classifier's per-head thresholds; ``meta`` what does not
+    vary by window (the model, the data set, the training classes). Shards of the test windows scored against
+    the same training windows merge exactly (:func:`merge_grasp_scores`).
+    """
+
+    columns: np.ndarray
+    classes: np.ndarray
+    recordings: np.ndarray
+    windows: np.ndarray
+    scores: dict[str, np.ndarray]
+    knn_k: dict[int, np.ndarray]
+    thresholds: dict[str, np.ndarray]
+    meta: dict[str, Any]
+
+    def column(self, col: str) -> "GraspScores":
+        m = self.columns == col
+        return GraspScores(self.columns[m], self.classes[m], self.recordings[m], self.windows[m],
+                           {k: v[m] for k, v in self.scores.items()}, {k: v[m] for k, v in self.knn_k.items()},
+                           self.thresholds, self.meta)
+
+
+_NAMES = ("CNN3", APPLICABLE, "k-NN (k=2)", "always tripod")
+
+
+def grasp_scores(data: GraspData, model_dir: str | Path | None = None, ks: Sequence[int] = tuple(range(1, 8)),
+                 test_recordings: Sequence[int] | None = None) -> GraspScores:
+    """Score the test windows of ``data`` (the model's split of it; only those of ``test_recordings``, manifest
+    line indices, when given: a shard) with the CNN heads, the k-NN on the training windows and the constant."""
+    model_dir = default_model_dir() if model_dir is None else Path(model_dir)
+    cnn = load_model(model_dir)
+    meta = cnn.metadata
+    warnings: list[str] = []
+    trained_on = meta.get("dataset", {}).get("manifest_sha256")
+    if trained_on and trained_on != data.meta.get("manifest_sha256"):
+        warnings.append(
+            "the model was trained on another benchmark (manifest hash differs): the seen column may contain "
+            "windows like its training windows"
+        )
+    masks = _split_of(data, meta)
+    train = data.subset(masks["train"])
+    knn = KnnGraspModel(train.inputs, train.targets, k=2)
+    columns = np.where(masks["test_seen"], "seen", np.where(masks["test_unseen"], "unseen", ""))
+    test = columns != ""
+    if test_recordings is not None:
+        test &= np.isin(data.recordings, np.asarray(list(test_recordings)))
+    d = data.subset(test)
+    kk = sorted(set(ks) | {2})
+    knn_k = knn.predict_many_k(d.inputs, kk) if len(d) else {k: np.zeros((0, 3), np.float32) for k in kk}
+    cnn_scores = cnn.predict(d.inputs) if len(d) else np.zeros((0, 3), np.float32)
+    scores = {"CNN3": cnn_scores, APPLICABLE: cnn_scores,  # the same heads, decided by the Table I rule
+              "k-NN (k=2)": knn_k[2], "always tripod": constant_scores(len(d))}
+    thresholds = {"CNN3": cnn.thresholds, APPLICABLE: cnn.thresholds, "k-NN (k=2)": knn.thresholds,
+                  "always tripod": np.full(3, 0.5)}
+    return GraspScores(columns[test], d.classes, d.recordings, d.windows, scores, knn_k, thresholds, {
+        "model_dir": str(model_dir),
+        "model": {k: meta.get(k) for k in ("package_version", "thresholds", "input", "arch", "dataset", "split")},
+        "dataset": data.meta, "n_train_windows": len(train), "train_classes": sorted(set(train.classes.tolist())),
+        "ks": [int(k) for k in ks], "warnings": warnings})
+
+
+def merge_grasp_scores(parts: Sequence[GraspScores]) -> GraspScores:
+    """Shards of the test windows (scored against the same training windows) as one, in (recording, window)
+    order: every number of :func:`write_grasp_report` is then that of the whole, whatever order the shards
+    came in."""
+    if not parts:
+        raise ValueError("merge_grasp_scores: no shards")
+    meta = parts[0].meta
+    if any(json.dumps(p.meta, sort_keys=True, default=str) != json.dumps(meta, sort_keys=True, default=str)
+           for p in parts):
+        raise ValueError("merge_grasp_scores: the shards were scored with different models or training windows")
+    cat = {f: np.concatenate([getattr(p, f) for p in parts]) for f in ("columns", "classes", "recordings", "windows")}
+    order = np.lexsort((cat["windows"], cat["recordings"]))
+    if len(order) > 1 and np.any((np.diff(cat["recordings"][order]) == 0) & (np.diff(cat["windows"][order]) == 0)):
+        raise ValueError("merge_grasp_scores: the shards share windows")
+    return GraspScores(*(cat[f][order] for f in ("columns", "classes", "recordings", "windows")),
+                       {k: np.concatenate([p.scores[k] for p in parts])[order] for k in parts[0].scores},
+                       {k: np.concatenate([p.knn_k[k] for p in parts])[order] for k in parts[0].knn_k},
+                       parts[0].thresholds, meta)
+
+
 def evaluate_grasp(
     dataset_dir: str | Path,
     report_dir: str | Path,
@@ -106,7 +194,8 @@ def evaluate_grasp(
     scheduler: str = "processes",
     workers: int = 1,
 ) -> dict[str, Any]:
-    """Compute Table III and the set metrics for a model on a benchmark; write them into ``report_dir``.
+    """Compute Table III and the set metrics for a model on a benchmark; write them into ``report_dir``
+    (:func:`grasp_scores`, then :func:`write_grasp_report`).
 
     Parameters
     ----------
@@ -128,48 +217,34 @@ def evaluate_grasp(
         All numbers (as in ``grasp_results.json``), ``files`` (written paths, relative to report_dir)
         and ``warnings`` (e.g. the model was trained on another benchmark).
     """
-    report_dir = Path(report_dir)
-    report_dir.mkdir(parents=True, exist_ok=True)
     model_dir = default_model_dir() if model_dir is None else Path(model_dir)
     cnn = load_model(model_dir)
     meta = cnn.metadata
-    orientation = meta.get("input", {}).get("orientation", "prst")
     if data is None:
         data = load_grasp_data(
-            dataset_dir, orientation=orientation, size=cnn.input_size, cache_dir=cache_dir, progress=progress,
+            dataset_dir, orientation=meta.get("input", {}).get("orientation", "prst"),
+            size=cnn.input_size, cache_dir=cache_dir, progress=progress,
             scale=meta.get("input", {}).get("scale", "sensor"), noise_filter=meta.get("input", {}).get("noise_filter", True),
             scheduler=scheduler, workers=workers,
         )
-    warnings: list[str] = []
-    trained_on = meta.get("dataset", {}).get("manifest_sha256")
-    if trained_on and trained_on != data.meta.get("manifest_sha256"):
-        warnings.append(
-            "the model was trained on another benchmark (manifest hash differs): the seen column may contain "
-            "windows like its training windows"
-        )
-    masks = _split_of(data, meta)
-    train = data.subset(masks["train"])
-    tests = {"seen": data.subset(masks["test_seen"]), "unseen": data.subset(masks["test_unseen"])}
-    knn = KnnGraspModel(train.inputs, train.targets, k=2)
+    return write_grasp_report(grasp_scores(data, model_dir, ks), report_dir)
 
-    scores: dict[str, dict[str, np.ndarray]] = {}
-    knn_k: dict[str, dict[int, np.ndarray]] = {}
-    for col, d in tests.items():
-        scores[col] = {
-            "CNN3": cnn.predict(d.inputs),
-            "always tripod": constant_scores(len(d)),
-        }
-        knn_k[col] = knn.predict_many_k(d.inputs, sorted(set(ks) | {2})) if len(d) else {k: np.zeros((0, 3), np.float32) for k in ks}
-        scores[col]["k-NN (k=2)"] = knn_k[col][2]
-        scores[col][APPLICABLE] = scores[col]["CNN3"]  # the same heads, decided by the Table I rule
-    names = ("CNN3", APPLICABLE, "k-NN (k=2)", "always tripod")
-    thresholds = {"CNN3": cnn.thresholds, APPLICABLE: cnn.thresholds, "k-NN (k=2)": knn.thresholds,
-                  "always tripod": np.full(3, 0.5)}
+
+def write_grasp_report(gs: GraspScores, report_dir: str | Path) -> dict[str, Any]:
+    """Table III, the set metrics, the k-NN curve, the per-class table and the figures from scores alone;
+    written into ``report_dir``. Returns the numbers (also ``grasp_results.json``)."""
+    report_dir = Path(report_dir)
+    report_dir.mkdir(parents=True, exist_ok=True)
+    names, ks, warnings = _NAMES, gs.meta["ks"], gs.meta["warnings"]
     rules = {APPLICABLE: "applicable"}
-    metrics = {col: {n: grasp_metrics(scores[col][n], tests[col].classes, thresholds[n], rules.get(n, "argmax"))
+    cols = {col: gs.column(col) for col in _COLUMNS}
+    metrics = {col: {n: grasp_metrics(cols[col].scores[n], cols[col].classes, gs.thresholds[n], rules.get(n, "argmax"))
                      for n in names} for col in _COLUMNS}
-    k_metrics = {col: {int(k): grasp_metrics(knn_k[col][k], tests[col].classes, 0.5) for k in ks} for col in _COLUMNS}
-    ceiling = {col: exact_set_ceiling(train.classes, tests[col].classes) for col in _COLUMNS}
+    k_metrics = {col: {int(k): grasp_metrics(cols[col].knn_k[k], cols[col].classes, 0.5) for k in ks} for col in _COLUMNS}
+    ceiling = {col: exact_set_ceiling(gs.meta["train_classes"], cols[col].classes) for col in _COLUMNS}
+    cnn_thresholds = gs.thresholds["CNN3"]
+    scores = {col: cols[col].scores for col in _COLUMNS}
+    tests = cols
 
     files: list[str] = []
     # Table III — the paper's rule
@@ -239,8 +314,8 @@ def evaluate_grasp(
         d = tests[col]
         for c in [c for c in CLASSES if c in set(d.classes)]:
             m = d.classes == c
-            mc = grasp_metrics(scores[col]["CNN3"][m], d.classes[m], cnn.thresholds)
-            ma = grasp_metrics(scores[col]["CNN3"][m], d.classes[m], cnn.thresholds, "applicable")
+            mc = grasp_metrics(scores[col]["CNN3"][m], d.classes[m], cnn_thresholds)
+            ma = grasp_metrics(scores[col]["CNN3"][m], d.classes[m], cnn_thresholds, "applicable")
             mk = grasp_metrics(scores[col]["k-NN (k=2)"][m], d.classes[m], 0.5)
             per_class[c] = {"column": col, "n": int(m.sum()), "CNN3": mc, APPLICABLE: ma, "k-NN (k=2)": mk}
             pc_rows.append([c, col, int(m.sum()), "+".join(g for g in GRASPS if g in TABLE_I[c]),
@@ -263,10 +338,10 @@ def evaluate_grasp(
     files += ["grasp_confusion.png", "grasp_calibration.png"]
 
     results = {
-        "model_dir": str(model_dir),
-        "model": {k: meta.get(k) for k in ("package_version", "thresholds", "input", "arch", "dataset", "split")},
-        "dataset": data.meta,
-        "n_train_windows": len(train),
+        "model_dir": gs.meta["model_dir"],
+        "model": gs.meta["model"],
+        "dataset": gs.meta["dataset"],
+        "n_train_windows": gs.meta["n_train_windows"],
         "metrics": metrics,
         "exact_set_ceiling": ceiling,
         "knn_k": {col: {str(k): v for k, v in k_metrics[col].items()} for col in _COLUMNS},

@@ -146,6 +146,7 @@ def orientation_records(
     workers: int = 1,
     max_windows: int | None = None,
     classes: Sequence[str] | None = None,
+    rows: Sequence[dict[str, Any]] | None = None,
     progress: bool = False,
     scheduler: str = "processes",
     **params: Any,
@@ -169,6 +170,9 @@ def orientation_records(
         At most this many windows per recording and configuration (the first ones).
     classes : sequence of str, optional
         Only these classes.
+    rows : sequence of dict, optional
+        Only these manifest rows (a shard; :func:`dvsgrasp.simulate.read_manifest`). Records of disjoint shards,
+        concatenated, are the records of their union: every table is computed from them alone.
     **params
         Passed to :func:`dvsgrasp.estimate_orientation`.
 
@@ -184,7 +188,7 @@ def orientation_records(
     from ..simulate import read_manifest
 
     root = Path(dataset_dir)
-    rows = read_manifest(root)
+    rows = read_manifest(root) if rows is None else list(rows)
     if classes is not None:
         rows = [r for r in rows if r["class"] in set(classes)]
     methods = tuple(methods) if methods is not None else _methods()
@@ -342,8 +346,6 @@ def evaluate_orientation(
     from ..windows import DEFAULT_BA_DT_US
 
     dt = DEFAULT_BA_DT_US if noise_dt_us is None else int(noise_dt_us)
-    out = Path(report_dir)
-    out.mkdir(parents=True, exist_ok=True)
     main = OrientationConfig(2000, dt)
     configs = [main] + [OrientationConfig(n, dt) for n in window_sizes if n != 2000]
     if noise_ablation:
@@ -352,7 +354,42 @@ def evaluate_orientation(
                                   progress=progress, scheduler=scheduler, **params)
     if len(records) == 0:
         raise FileNotFoundError(f"{dataset_dir}: the manifest lists no recordings")
+    ablation_records = {
+        name: (variant, orientation_records(dataset_dir, (main,), ("prst",), workers=workers, max_windows=max_windows,
+                                            progress=progress, scheduler=scheduler, **{**params, **variant}))
+        for name, variant in (ablation or {}).items()}
+    return write_orientation_report(records, report_dir, noise_dt_us=dt, window_sizes=window_sizes,
+                                    tolerances=tolerances, ablation_records=ablation_records,
+                                    dataset=str(dataset_dir), params=params)
 
+
+def write_orientation_report(
+    records: np.ndarray,
+    report_dir: str | os.PathLike[str],
+    *,
+    noise_dt_us: int | None = None,
+    window_sizes: Sequence[int] = (500, 1000, 2000, 4000),
+    tolerances: Sequence[float] = tuple(range(1, 21)),
+    ablation_records: dict[str, tuple[dict[str, Any], np.ndarray]] | None = None,
+    dataset: str = "",
+    params: dict[str, Any] | None = None,
+) -> dict[str, Any]:
+    """Every file of :func:`evaluate_orientation` from records alone (:func:`orientation_records`; shards
+    concatenated with ``np.concatenate``): Table II, the tolerance and window-size curves, the noise ablation for
+    the support times the records hold, and ``ablation_records`` (name → (options, records)). Returns the
+    numbers (also ``orientation_results.json``); the same whatever order the records come in."""
+    from ..windows import DEFAULT_BA_DT_US
+
+    dt = DEFAULT_BA_DT_US if noise_dt_us is None else int(noise_dt_us)
+    params = dict(params or {})
+    out = Path(report_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    main = OrientationConfig(2000, dt)
+    # one order of the records, whatever order the shards came in
+    records = records[np.lexsort((records["method"], records["window"], records["noise_dt_us"], records["n_events"],
+                                  records["file"]))]
+    configs = sorted({OrientationConfig(int(n), int(d)) for n, d in zip(records["n_events"], records["noise_dt_us"])},
+                     key=lambda c: (c.n_events, c.noise_dt_us))
     methods = [m for m in _methods() if m in set(records["method"].tolist())]
     rows = orientation_table(records, 10.0, main)
     header = ["Object class", "windows", *(f"{method_label(m)} (%)" for m in methods), "paper PRST+NDIST (%)",
@@ -384,8 +421,9 @@ def evaluate_orientation(
                 "Accuracy within ±10° versus window size", log_x=True)
 
     noise: dict[str, Any] = {}
-    if noise_ablation:
-        for cfg in sorted({c for c in configs if c.n_events == 2000}, key=lambda c: c.noise_dt_us):
+    noise_configs = [c for c in configs if c.n_events == 2000]
+    if len(noise_configs) > 1:
+        for cfg in noise_configs:
             key = f"dt={cfg.noise_dt_us}" if cfg.noise_dt_us else "off"
             noise[key] = {m: accuracy_by_class(_select(records, m, cfg))["_overall"] for m in methods}
         (out / "orientation_noise.md").write_text(
@@ -397,10 +435,8 @@ def evaluate_orientation(
                    [[k, *(f"{v[m]:.6f}" for m in methods)] for k, v in noise.items()])
 
     abl: dict[str, Any] = {}
-    if ablation:
-        for name, variant in ablation.items():
-            r = orientation_records(dataset_dir, (main,), ("prst",), workers=workers, max_windows=max_windows,
-                                    progress=progress, scheduler=scheduler, **{**params, **variant})
+    if ablation_records:
+        for name, (variant, r) in ablation_records.items():
             a = accuracy_by_class(r)
             abl[name] = {"params": variant, "overall": a["_overall"], "class_mean": a["_class_mean"],
                          "worst": sorted((v, k) for k, v in a.items() if not k.startswith("_"))[:3]}
@@ -416,7 +452,7 @@ def evaluate_orientation(
     _write_csv(out / "orientation_windows.csv", list(RECORD_DTYPE.names),
                records.tolist())
     results = {
-        "dataset": str(dataset_dir),
+        "dataset": dataset,
         "noise_dt_us": dt,
         "params": {k: v for k, v in params.items()},
         "table_ii": rows,
