@@ -20,9 +20,10 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 import numpy as np
 
 import dvsgrasp
+from dvsgrasp._defaults import default_real_dir
 from dvsgrasp.grasp import grasp_input, load_model
 
-REAL = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "real" / "colleenpamchen_jAER" / "DVS128-2017-03-21-short.aedat"
+REAL = default_real_dir() / "colleenpamchen_jAER" / "DVS128-2017-03-21-short.aedat"
 
 
 def _windows(n: int = 32) -> tuple[list[np.ndarray], str]:

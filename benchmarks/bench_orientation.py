@@ -33,13 +33,14 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+from dvsgrasp._defaults import default_real_dir  # noqa: E402
 from dvsgrasp.bench import time_per_item  # noqa: E402
 from dvsgrasp.orientation import METHODS, angle_error, estimate_orientation  # noqa: E402
 from dvsgrasp.orientation._reference import straightforward_prst  # noqa: E402
 from dvsgrasp.select import select_object  # noqa: E402
 from dvsgrasp.windows import BackgroundActivityFilter, count_windows  # noqa: E402
 
-PEN = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "real" / "colleenpamchen_jAER" / "DVS128-2017-03-21-short.aedat"
+PEN = default_real_dir() / "colleenpamchen_jAER" / "DVS128-2017-03-21-short.aedat"
 
 
 def load_windows(source: str | None) -> tuple[str, list[np.ndarray], list[np.ndarray]]:

@@ -26,6 +26,8 @@ from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
+
+from ..windows import DEFAULT_WINDOW
 from ._tables import _md_table, _pct, _write_csv
 
 __all__ = [
@@ -110,7 +112,7 @@ RECORD_DTYPE = np.dtype(
 class OrientationConfig:
     """One evaluation setting: events per window and the background-activity filter's support time (0 = off)."""
 
-    n_events: int = 2000
+    n_events: int = DEFAULT_WINDOW
     noise_dt_us: int = 10_000
 
 
@@ -346,10 +348,10 @@ def evaluate_orientation(
     from ..windows import DEFAULT_BA_DT_US
 
     dt = DEFAULT_BA_DT_US if noise_dt_us is None else int(noise_dt_us)
-    main = OrientationConfig(2000, dt)
-    configs = [main] + [OrientationConfig(n, dt) for n in window_sizes if n != 2000]
+    main = OrientationConfig(DEFAULT_WINDOW, dt)
+    configs = [main] + [OrientationConfig(n, dt) for n in window_sizes if n != DEFAULT_WINDOW]
     if noise_ablation:
-        configs += [OrientationConfig(2000, int(v)) for v in noise_variants if int(v) != dt]
+        configs += [OrientationConfig(DEFAULT_WINDOW, int(v)) for v in noise_variants if int(v) != dt]
     records = orientation_records(dataset_dir, configs, workers=workers, max_windows=max_windows,
                                   progress=progress, scheduler=scheduler, **params)
     if len(records) == 0:
@@ -384,7 +386,7 @@ def write_orientation_report(
     params = dict(params or {})
     out = Path(report_dir)
     out.mkdir(parents=True, exist_ok=True)
-    main = OrientationConfig(2000, dt)
+    main = OrientationConfig(DEFAULT_WINDOW, dt)
     # one order of the records, whatever order the shards came in
     records = records[np.lexsort((records["method"], records["window"], records["noise_dt_us"], records["n_events"],
                                   records["file"]))]
@@ -421,7 +423,7 @@ def write_orientation_report(
                 "Accuracy within ±10° versus window size", log_x=True)
 
     noise: dict[str, Any] = {}
-    noise_configs = [c for c in configs if c.n_events == 2000]
+    noise_configs = [c for c in configs if c.n_events == DEFAULT_WINDOW]
     if len(noise_configs) > 1:
         for cfg in noise_configs:
             key = f"dt={cfg.noise_dt_us}" if cfg.noise_dt_us else "off"

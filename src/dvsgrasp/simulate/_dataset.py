@@ -28,6 +28,7 @@ import numpy as np
 
 from .._version import __version__
 from ..executor import map_tasks
+from ..windows import DEFAULT_WINDOW
 from ._clutter import SCENES, ClutterConfig, _object, compose_scene
 from ._objects import CLASSES, GRASPS_BY_CLASS, POSES, UNSEEN_CLASSES
 from ._scene import MotionConfig, simulate_recording, wrap_angle
@@ -38,7 +39,7 @@ __all__ = ["build_benchmark", "rotations", "read_manifest", "MANIFEST_FIELDS", "
 
 MANIFEST = "manifest.jsonl"
 #: The paper's constant event window, used to size each recording (≥ ``min_windows`` full windows).
-WINDOW_EVENTS = 2000
+WINDOW_EVENTS = DEFAULT_WINDOW
 
 
 def rotations(step_deg: float = 5.0) -> list[float]:
