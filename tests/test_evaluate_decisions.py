@@ -68,10 +68,13 @@ def test_the_trade_off_is_also_chosen_on_a_validation_split_and_reported_on_the_
     # same report as the whole
     from dvsgrasp.evaluate import decision_windows, merge_decision_windows, write_decisions_report
 
+    from dvsgrasp.simulate import read_manifest
+
     whole = decision_windows(data, progress=False)
-    half = len(whole.rows) // 2
-    a = decision_windows(data, rows=whole.rows[:half], progress=False)
-    b = decision_windows(data, rows=whole.rows[half:], progress=False)
+    manifest = read_manifest(data)  # plain shards of the manifest: which recordings are held out is the whole's call
+    a = decision_windows(data, rows=manifest[::2], progress=False)
+    b = decision_windows(data, rows=manifest[1::2], progress=False)
+    assert len(a.rows) + len(b.rows) == len(whole.rows) < len(manifest)
     for parts in ((a, b), (b, a)):
         out = tmp_path / f"merged_{parts[0] is b}"
         assert write_decisions_report(merge_decision_windows(parts), out) == res

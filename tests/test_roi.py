@@ -109,3 +109,16 @@ def test_a_turned_frame_keeps_98_percent_on_every_side():
     x[:10], y[:10] = 120, 10  # far outliers (1 %): beyond the bar's end and off its side
     roi = roi_frame(_events(x, y), frame_deg=40.0)
     assert not roi.inside[:10].any() and roi.inside.mean() >= 0.95
+
+
+@pytest.mark.parametrize("shape, angle", [("ellipse", 45.0), ("can", 45.0), ("rect:3:25", 20.0), ("box1.3", -30.0)])
+def test_a_turned_frame_loses_no_event_when_it_up_samples(shape, angle):
+    # 40-60 px objects are up-sampled by 1-1.5x; on a turned grid the frame pixels' centres can step over a sensor
+    # pixel, so every kept event must still light the frame pixel that holds its centre
+    from _shapes import shape_events
+
+    ev = shape_events(shape, angle)
+    roi = roi_frame(ev, frame_deg=angle)
+    assert roi.scale >= 1.0
+    u, v = roi.to_frame(ev["x"][roi.inside] + 0.5, ev["y"][roi.inside] + 0.5)
+    assert (roi.image[np.minimum(v, 59).astype(int), np.minimum(u, 59).astype(int)] == 1).all()

@@ -22,7 +22,8 @@ Convention
 ----------
 Frame coordinates ``(u, v)`` run like the sensor's ``(x, y)`` (u right, v **up**), ``image[v, u]``, unit = one
 frame pixel; pixel ``(u, v)`` covers ``[u, u+1) × [v, v+1)``. A sensor point ``(x, y)`` maps to
-``u = (x - origin_x) * scale``, ``v = (y - origin_y) * scale``. Angles are the same in both.
+``u = (x - origin_x) * scale``, ``v = (y - origin_y) * scale``. Angles are the same in both (in the paper's frame,
+which is not turned).
 
 A frame may be **turned** (``frame_deg``, ours, not the paper's): the box is then taken in coordinates turned by
 ``-frame_deg`` about the centroid, so that its sides follow an axis of the object rather than the sensor's rows.
@@ -72,8 +73,8 @@ class RoiFrame:
         Events in the window (inside the box or not).
     frame_deg : float
         The frame's turn: its v axis points along ``frame_deg`` (degrees from the sensor's +y, counter-clockwise),
-        0 for the paper's box along the sensor's rows and columns. When it is not 0, ``box`` is the sensor pixels
-        the turned box overlaps and :meth:`corners` the box itself.
+        0 for the paper's box along the sensor's rows and columns. When it is not 0, :meth:`corners` is the box
+        itself and ``box`` the sensor pixels of its axis-aligned bounding box (which may reach beyond the sensor).
     box_uv : (u0, v0, u1, v1)
         The 98 % box in frame coordinates (inside the square frame, which pads it).
     """
@@ -288,8 +289,13 @@ def _turned_frame(ev: np.ndarray, size: int, fraction: float, pad_square: bool, 
     ov = (high - low) / 2.0 - side_y / 2.0
     sx, sy = size / side_x, size / side_y
     xi, yi = x[inside], y[inside]
+    # every event lands in the frame pixel containing its pixel centre (the down-sampling rule) ...
+    u = np.minimum(((du[inside] - ou) * sx).astype(np.int64), size - 1)
+    v = np.minimum(((dv[inside] - ov) * sy).astype(np.int64), size - 1)
     if sx >= 1.0 and sy >= 1.0:
-        # up-sampling: every frame pixel takes the sensor pixel under its centre
+        # ... and, up-sampling, every frame pixel also takes the sensor pixel under its centre. Both, because on a
+        # turned grid the frame pixels' centres (1/scale apart) can step over a sensor pixel when the scale is
+        # below √2: the centres alone would lose events.
         centres = _centres(size)
         tu, tv = ou + centres / sx, ov + centres / sy
         cols = np.floor(np.add.outer(-s * tv, c * tu) + cx).astype(np.intp)  # [v, u]
@@ -300,17 +306,15 @@ def _turned_frame(ev: np.ndarray, size: int, fraction: float, pad_square: bool, 
         local[yi - py0, xi - px0] = 1.0
         image = local[rows - py0, cols - px0]
     else:
-        # down-sampling: every event lands in the frame pixel containing its pixel centre
         image = np.zeros((size, size), dtype=np.float32)
-        u = np.minimum(((du[inside] - ou) * sx).astype(np.int64), size - 1)
-        v = np.minimum(((dv[inside] - ov) * sy).astype(np.int64), size - 1)
-        image[v, u] = 1.0
+    image[v, u] = 1.0
     # the box in frame coordinates, and the sensor pixels its corners span
     bu0, bv0 = (-left - 0.5 - ou) * sx, (-low - 0.5 - ov) * sy
     box_uv = (bu0, bv0, bu0 + bw * sx, bv0 + bh * sy)
     ku = np.array([-left - 0.5, right + 0.5, right + 0.5, -left - 0.5])
     kv = np.array([-low - 0.5, -low - 0.5, high + 0.5, high + 0.5])
     kx, ky = cx + c * ku - s * kv, cy + s * ku + c * kv
+    kx, ky = np.round(kx, 9), np.round(ky, 9)  # a corner on a pixel edge stays on it (no extra pixel from rounding)
     box = (int(np.floor(kx.min())), int(np.floor(ky.min())), int(np.ceil(kx.max())) - 1, int(np.ceil(ky.max())) - 1)
     return RoiFrame(image=image, box=box, origin=(cx + ou, cy + ov), scale=float(sx), scale_y=float(sy),
                     centroid=(cx, cy), inside=inside, n_events=int(n), frame_deg=frame_deg, box_uv=box_uv)

@@ -196,13 +196,17 @@ class DecisionWindows:
 def decision_windows(dataset_dir: str | Path, model_dir: str | Path | None = None, *,
                      rows: Sequence[dict[str, Any]] | None = None, progress: bool = True,
                      scheduler: str = "processes", workers: int = 1) -> DecisionWindows:
-    """Run the pipeline once over every held-out recording of a benchmark (or over ``rows``, a shard of them).
+    """Run the pipeline once over every held-out recording of a benchmark (or over those of ``rows``, a shard of
+    its manifest: which recordings are held out is decided on the whole manifest, :func:`held_out_rows`).
     ``scheduler`` and ``workers``: where (:func:`dvsgrasp.executor.map_tasks`; the same result for every one)."""
     from ..pipeline import PipelineConfig
     from ..simulate import read_manifest
 
-    if rows is None:
-        rows = held_out_rows(read_manifest(Path(dataset_dir) / "manifest.jsonl"))
+    held = held_out_rows(read_manifest(Path(dataset_dir) / "manifest.jsonl"))
+    if rows is not None:
+        mine = {r["file"] for r in rows}
+        held = [r for r in held if r["file"] in mine]
+    rows = held
     windows = approach_windows(dataset_dir, rows, model_dir, PipelineConfig(), progress, scheduler, workers)
     return DecisionWindows(tuple(rows), tuple(tuple(w) for w in windows))
 

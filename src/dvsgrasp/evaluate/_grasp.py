@@ -235,6 +235,7 @@ def write_grasp_report(gs: GraspScores, report_dir: str | Path) -> dict[str, Any
     written into ``report_dir``. Returns the numbers (also ``grasp_results.json``)."""
     report_dir = Path(report_dir)
     report_dir.mkdir(parents=True, exist_ok=True)
+    gs = merge_grasp_scores([gs])  # one order of the windows, whatever order they came in
     names, ks, warnings = _NAMES, gs.meta["ks"], gs.meta["warnings"]
     rules = {APPLICABLE: "applicable"}
     cols = {col: gs.column(col) for col in _COLUMNS}

@@ -370,7 +370,7 @@ def write_orientation_report(
     report_dir: str | os.PathLike[str],
     *,
     noise_dt_us: int | None = None,
-    window_sizes: Sequence[int] = (500, 1000, 2000, 4000),
+    window_sizes: Sequence[int] | None = None,
     tolerances: Sequence[float] = tuple(range(1, 21)),
     ablation_records: dict[str, tuple[dict[str, Any], np.ndarray]] | None = None,
     dataset: str = "",
@@ -378,7 +378,8 @@ def write_orientation_report(
 ) -> dict[str, Any]:
     """Every file of :func:`evaluate_orientation` from records alone (:func:`orientation_records`; shards
     concatenated with ``np.concatenate``): Table II, the tolerance and window-size curves, the noise ablation for
-    the support times the records hold, and ``ablation_records`` (name → (options, records)). Returns the
+    the support times the records hold, and ``ablation_records`` (name → (options, records)); ``window_sizes``
+    by default those the records hold. Returns the
     numbers (also ``orientation_results.json``); the same whatever order the records come in."""
     from ..windows import DEFAULT_BA_DT_US
 
@@ -399,21 +400,22 @@ def write_orientation_report(
     table = [[r["class"].replace("_", " "), r["n_windows"], *(_pct(r[m]) for m in methods),
               f"{r['paper_prst']:.2f}", f"{r['paper_pca']:.2f}"] for r in rows]
     (out / "table_ii.md").write_text(
-        "# Table II: orientation estimates within ±10° (2000 events per window)\n\n" + _md_table(header, table)
+        f"# Table II: orientation estimates within ±10° ({DEFAULT_WINDOW} events per window)\n\n" + _md_table(header, table)
         + "\nOverall: pooled over all windows; class mean: the mean of the per-class numbers.\n"
     )
     _write_csv(out / "table_ii.csv", ["class", "n_windows", *methods, "paper_prst", "paper_pca"],
                [[r["class"], r["n_windows"], *(f"{r[m]:.6f}" for m in methods), r["paper_prst"], r["paper_pca"]]
                 for r in rows])
-    _bar_chart(out / "table_ii.png", rows, "Table II: orientation within ±10°, 2000 events per window")
+    _bar_chart(out / "table_ii.png", rows, f"Table II: orientation within ±10°, {DEFAULT_WINDOW} events per window")
 
     tol = {m: [float(np.mean(_select(records, m, main)["error_deg"] <= t)) for t in tolerances] for m in methods}
     _write_csv(out / "orientation_tolerance.csv", ["tolerance_deg", *methods],
                [[t, *(f"{tol[m][i]:.6f}" for m in methods)] for i, t in enumerate(tolerances)])
     _line_chart(out / "orientation_tolerance.png", list(tolerances), tol, "tolerance (degrees)",
-                "Accuracy versus tolerance (2000 events per window)", hline=10)
+                f"Accuracy versus tolerance ({DEFAULT_WINDOW} events per window)", hline=10)
 
-    sizes = sorted(set(int(n) for n in window_sizes) | {2000})
+    sizes = sorted({c.n_events for c in configs if c.noise_dt_us == dt} if window_sizes is None
+                   else set(int(n) for n in window_sizes) | {DEFAULT_WINDOW})
     ws = {m: [float(np.mean(_select(records, m, OrientationConfig(n, dt))["error_deg"] <= 10.0)) for n in sizes]
           for m in methods}
     nwin = [int(len(_select(records, methods[0], OrientationConfig(n, dt)))) for n in sizes]
@@ -429,7 +431,7 @@ def write_orientation_report(
             key = f"dt={cfg.noise_dt_us}" if cfg.noise_dt_us else "off"
             noise[key] = {m: accuracy_by_class(_select(records, m, cfg))["_overall"] for m in methods}
         (out / "orientation_noise.md").write_text(
-            "# Background-activity filter: support times and none (2000 events per window, ±10°)\n\n"
+            f"# Background-activity filter: support times and none ({DEFAULT_WINDOW} events per window, ±10°)\n\n"
             + _md_table(["filter", *(f"{method_label(m)} (%)" for m in methods)],
                         [[k, *(_pct(v[m]) for m in methods)] for k, v in noise.items()])
         )
@@ -443,7 +445,7 @@ def write_orientation_report(
             abl[name] = {"params": variant, "overall": a["_overall"], "class_mean": a["_class_mean"],
                          "worst": sorted((v, k) for k, v in a.items() if not k.startswith("_"))[:3]}
         (out / "orientation_ablation.md").write_text(
-            "# PRST+NDIST from the paper as written to the defaults (2000 events per window, ±10°)\n\n"
+            f"# PRST+NDIST from the paper as written to the defaults ({DEFAULT_WINDOW} events per window, ±10°)\n\n"
             + _md_table(["variant", "overall (%)", "class mean (%)", "weakest classes (%)"],
                         [[k, _pct(v["overall"]), _pct(v["class_mean"]),
                           ", ".join(f"{c.replace('_', ' ')} {_pct(x)}" for x, c in v["worst"])] for k, v in abl.items()])

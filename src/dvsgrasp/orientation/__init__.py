@@ -444,9 +444,10 @@ def _combined(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **opt
     the object is found first (:func:`~dvsgrasp.select.select_object`). On its events PRST finds the mirror
     axes, in a ROI frame turned to the events' principal axis (``frame="principal"``): a box along the sensor's
     rows changes with the object's angle, so the answer did not turn with the object (real windows turned in
-    software: 87 % of pairs, against 95 % in the principal frame, docs/orientation.md); a box-like or squat object has two strong ones, and W_D hardly tells them apart (a 1.2 : 1 box), so of
-    the strong candidates (S at least ``COMBINED_MIN_SYMMETRY`` of the way up) the one along which the object
-    is longest compared with its width wins. For a clearly elongated object (√(λ1/λ2) ≥ ``ELONGATED``) the long
+    software: 87 % of pairs, against 95 % in the principal frame, docs/orientation.md). A box-like or squat
+    object has two strong mirror axes, and W_D hardly tells them apart (a 1.2 : 1 box), so of the strong
+    candidates (S at least ``COMBINED_MIN_SYMMETRY`` of the way up) the one along which the object is longest
+    compared with its width wins. For a clearly elongated object (√(λ1/λ2) ≥ ``ELONGATED``) the long
     axis is the grasp axis too, so a symmetry axis more than 10° from it is a conflict: ``reliable=False``.
     Otherwise the window is as reliable as PRST's own answer (its W_D choice's S against ``min_peak_symmetry``),
     also where the extents chose another strong candidate (those rise at least halfway up S).

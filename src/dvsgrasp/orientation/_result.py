@@ -52,9 +52,9 @@ class OrientationResult:
     n_used : int
         Events inside the ROI after the noise filter.
     axes_deg : ndarray, shape (N,)
-        PRST: the N axis angles (N = 36, 5° apart), sensor angles in circular order from the lowest: from −90°
-        in the sensor's frame (``prst``, ``paper``), from the frame's turn (``roi.frame_deg``) in the object's
-        principal frame (``combined``). The frame images (``smoothed``, ``mirror``) show frame angles, i.e.
+        PRST: the N axis angles (N = 36, 5° apart), sensor angles in circular order from the lowest: −90° first
+        in the sensor's frame (``prst``, ``paper``); in the object's principal frame (``combined``) the first lies
+        in [−90°, −85°) and all differ from the frame's turn (``roi.frame_deg``) by multiples of 5°. The frame images (``smoothed``, ``mirror``) show frame angles, i.e.
         these minus ``roi.frame_deg``.
     symmetry : ndarray, shape (N,)
         PRST: S(θ) of each axis (eq. 2).
