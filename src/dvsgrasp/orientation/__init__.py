@@ -370,8 +370,9 @@ def _prst(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **options
         angle = grid_angle + refine_peak(sym, int(cand[j])) * (180.0 / n_axes)
     turn = roi.frame_deg
     if turn:  # frame angles to sensor angles; the axes stay in circular order, from the lowest
-        order = np.argsort(wrap_angle(axes + turn), kind="stable")
-        axes, sym = wrap_angle(axes + turn)[order], sym[order]
+        turned = wrap_angle(axes + turn)
+        order = np.argsort(turned, kind="stable")
+        axes, sym = turned[order], sym[order]
         cand_deg, grid_angle, angle = wrap_angle(cand_deg + turn), float(wrap_angle(grid_angle + turn)), angle + turn
     return OrientationResult(
         angle_deg=wrap_angle(angle),
