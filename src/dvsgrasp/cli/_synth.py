@@ -31,6 +31,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--scene", choices=("clean", "cluttered", "mixed"), default="clean",
                    help="clean: the object alone on white (the paper's view, default); cluttered: other objects, the "
                         "table's edge and texture, a hand, the distance; mixed: half and half (docs/scenes.md)")
+    p.add_argument("--tilt", type=float, default=0.0, metavar="DEG",
+                   help="turn each recording's object out of the image plane by up to ±DEG degrees (foreshortened; "
+                        "default 0: facing the sensor, as in the paper; docs/simulator.md)")
     p.add_argument("--contact-sheet", metavar="PATH", help="also save a PNG with one event frame per class, instance and pose")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_scheduler_arg(p)
@@ -49,6 +52,9 @@ def _run(args: argparse.Namespace) -> int:
         print("dvsgrasp: error: --instances, --min-windows and --workers must be >= 1, --rotation-step in (0, 180]",
               file=sys.stderr)
         return 2
+    if not 0 <= args.tilt <= 80:
+        print("dvsgrasp: error: --tilt must lie in [0, 80] degrees", file=sys.stderr)
+        return 2
     if os.path.exists(args.out_dir) and not os.path.isdir(args.out_dir):
         print(f"dvsgrasp: error: {args.out_dir}: exists and is not a folder", file=sys.stderr)
         return 1
@@ -64,6 +70,7 @@ def _run(args: argparse.Namespace) -> int:
         progress=not args.no_progress,
         scheduler=args.scheduler,
         scene=args.scene,
+        tilt_deg=args.tilt,
     )
     n_events = sum(r["n_events"] for r in rows)
     print(f"wrote {len(rows)} recordings ({n_events} events) and {args.out_dir.rstrip('/')}/manifest.jsonl")

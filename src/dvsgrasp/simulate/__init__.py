@@ -18,7 +18,8 @@ See ``docs/simulator.md`` for the model and ``docs/realism.md`` for its comparis
 from ._clutter import SCENES, ClutterConfig, compose_scene
 from ._dataset import (MANIFEST, WINDOW_EVENTS, build_benchmark, read_manifest, read_target_events, rotations,
                        save_contact_sheet)
-from ._objects import AXIS_DEFINITION, CLASSES, GRASPS_BY_CLASS, POSES, UNSEEN_CLASSES, ObjectTexture, render_object
+from ._objects import (AXIS_DEFINITION, CLASSES, GRASPS_BY_CLASS, POSES, UNSEEN_CLASSES, ObjectTexture, render_object,
+                       tilt_texture)
 from ._scene import MotionConfig, recording_seed, simulate_recording, wrap_angle
 from ._sensor import DvsSensor, SensorConfig, merge_with_refractory, simulate_events
 
@@ -34,6 +35,7 @@ __all__ = [
     "POSES",
     "ObjectTexture",
     "render_object",
+    "tilt_texture",
     "MotionConfig",
     "simulate_recording",
     "recording_seed",

@@ -30,7 +30,7 @@ from .._version import __version__
 from ..executor import map_tasks
 from ..windows import DEFAULT_WINDOW
 from ._clutter import SCENES, ClutterConfig, _object, compose_scene
-from ._objects import CLASSES, GRASPS_BY_CLASS, POSES, UNSEEN_CLASSES
+from ._objects import CLASSES, GRASPS_BY_CLASS, POSES, UNSEEN_CLASSES, ObjectTexture, tilt_texture
 from ._scene import MotionConfig, simulate_recording, wrap_angle
 from ._sensor import SensorConfig
 
@@ -83,16 +83,20 @@ def _task(args: tuple) -> tuple[list[dict[str, Any]], np.ndarray | None]:
     from ..io import write_events  # imported here: the worker processes import the package lazily
     from ..viz import event_frame_rgb
 
-    out_dir, name, instance, pose, rots, seed, sensor, motion, min_events, preview_rot, scene, clutter = args
+    out_dir, name, instance, pose, rots, seed, sensor, motion, min_events, preview_rot, scene, clutter, tilt = args
     texture = _object(name, instance, pose, seed)  # the scenes' renderer caches it too: rendered once per worker
     rows = []
     preview = None
     for rot in rots:
         contents = None
+        tilted, axis = None, wrap_angle(rot)
         if scene != "clean" and (scene == "cluttered" or _scene_rng(seed, name, instance, pose, rot).random() < 0.5):
             rng = _scene_rng(seed, name, instance, pose, rot)
             rng.random()  # the draw that chose the scene kind for "mixed": the same stream either way
             tex, target, contents = compose_scene(name, instance, pose, seed, rng, clutter)
+            if tilt:
+                tilted, tex, off, target = _tilt(tex, tilt, seed, name, instance, pose, rot, target)
+                axis = wrap_angle(rot + off)
             k = contents["scale"]  # the scene's distance scales the wrist's range of distances
             m = replace(motion, scale_range=(motion.scale_range[0] * k, motion.scale_range[1] * k))
             rec = simulate_recording(name, instance, pose, rot, seed, min_events=min_events, sensor=sensor,
@@ -105,8 +109,12 @@ def _task(args: tuple) -> tuple[list[dict[str, Any]], np.ndarray | None]:
             np.save(Path(out_dir) / side, np.packbits(on))
             contents["target_file"] = side
         else:
+            tex = texture
+            if tilt:
+                tilted, tex, off, _ = _tilt(texture, tilt, seed, name, instance, pose, rot)
+                axis = wrap_angle(rot + off)
             rec = simulate_recording(name, instance, pose, rot, seed, min_events=min_events, sensor=sensor,
-                                     motion=motion, texture=texture)
+                                     motion=motion, texture=tex)
         rel = _file_name(name, instance, pose, rot)
         path = Path(out_dir) / rel
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -123,15 +131,27 @@ def _task(args: tuple) -> tuple[list[dict[str, Any]], np.ndarray | None]:
             "instance": int(instance),
             "pose": pose,
             "rotation_deg": float(rot),
-            "axis_deg": wrap_angle(rot),
+            "axis_deg": axis,
             "grasps": sorted(GRASPS_BY_CLASS[name]),
             "split": "unseen" if name in UNSEEN_CLASSES else "seen",
             "seed": int(seed),
             "n_events": int(len(rec.events)),
             "duration_us": int(rec.meta["duration_us"]),
             **({"scene": contents} if contents is not None else {}),
+            **({"tilt": tilted} if tilted is not None else {}),
         })
     return rows, preview
+
+
+def _tilt(texture: ObjectTexture, max_deg: float, seed: int, name: str, instance: int, pose: str, rot: float,
+          mask: np.ndarray | None = None) -> tuple[dict[str, float], ObjectTexture, float, np.ndarray | None]:
+    """One recording's out-of-plane tilt (uniform in ±``max_deg`` about a line at a uniform angle), drawn from its
+    own stream so that the other streams, and with them a build without tilt, are unchanged."""
+    rng = np.random.default_rng([int(seed), 8, CLASSES.index(name), int(instance), int(pose == "back"),
+                                 int(round(rot * 1000)) + 10**6])
+    tilt_deg, line_deg = float(rng.uniform(-max_deg, max_deg)), float(rng.uniform(-90.0, 90.0))
+    tex, off, mask = tilt_texture(texture, tilt_deg, line_deg, mask)
+    return {"tilt_deg": round(tilt_deg, 3), "tilt_axis_deg": round(line_deg, 3)}, tex, off, mask
 
 
 def _scene_rng(seed: int, name: str, instance: int, pose: str, rot: float) -> np.random.Generator:
@@ -173,6 +193,7 @@ def build_benchmark(
     scheduler: str = "processes",
     scene: str = "clean",
     clutter: ClutterConfig | None = None,
+    tilt_deg: float = 0.0,
 ) -> list[dict[str, Any]]:
     """Simulate the benchmark into ``out_dir`` and write its manifest; return the manifest rows.
 
@@ -209,6 +230,11 @@ def build_benchmark(
         A scene's manifest row gains ``scene``: what it holds, and per window ``target_share`` and ``target_box``.
     clutter : ClutterConfig, optional
         How cluttered the scenes are (default :class:`ClutterConfig`).
+    tilt_deg : float
+        0 (the default): every object lies in a plane facing the sensor, as in the paper. Otherwise each
+        recording's object (or scene) is turned out of that plane by an angle drawn uniformly in ±``tilt_deg``
+        about a line at a random angle (:func:`~dvsgrasp.simulate.tilt_texture`): it is foreshortened, and the
+        manifest's ``axis_deg`` is the image of its axis; the row gains ``tilt`` (``tilt_deg``, ``tilt_axis_deg``).
 
     Raises
     ------
@@ -228,6 +254,8 @@ def build_benchmark(
         raise ValueError(f"instances must be >= 1, got {instances}")
     if min_windows < 1:
         raise ValueError(f"min_windows must be >= 1, got {min_windows}")
+    if not 0.0 <= tilt_deg <= 80.0:
+        raise ValueError(f"tilt_deg must lie in [0, 80], got {tilt_deg}")
     rots = rotations(rotation_step)
     preview_rot = min(rots, key=abs)
     out = Path(out_dir)
@@ -238,7 +266,7 @@ def build_benchmark(
 
     min_events = min_windows * WINDOW_EVENTS
     tasks = [
-        (str(out), c, i, pose, rots, int(seed), sensor, motion, min_events, preview_rot, scene, clutter)
+        (str(out), c, i, pose, rots, int(seed), sensor, motion, min_events, preview_rot, scene, clutter, float(tilt_deg))
         for c in classes for i in range(instances) for pose in POSES
     ]  # fmt: skip
     workers = max(1, min(workers or os.cpu_count() or 1, len(tasks)))
@@ -284,6 +312,7 @@ def build_benchmark(
         "sensor": asdict(sensor),
         "motion": asdict(motion),
         **({"scene": scene, "clutter": asdict(clutter)} if scene != "clean" else {}),
+        **({"tilt_deg": float(tilt_deg)} if tilt_deg else {}),
     }
     with open(out / "benchmark.json", "w") as f:
         json.dump(info, f, indent=2)

@@ -34,6 +34,7 @@ __all__ = [
     "POSES",
     "ObjectTexture",
     "render_object",
+    "tilt_texture",
 ]
 
 #: The 20 classes, in Table I order (snake_case names used everywhere: manifest, CLI, docs).
@@ -681,3 +682,52 @@ def render_object(
     to_obj = lambda i: (i + 0.5) / oversample - _HALF  # noqa: E731
     extent = (to_obj(cols.min() - 1), to_obj(cols.max() + 1), to_obj(rows.min() - 1), to_obj(rows.max() + 1))
     return ObjectTexture(img, oversample, extent)
+
+
+def tilt_texture(texture: ObjectTexture, tilt_deg: float, tilt_axis_deg: float,
+                 mask: np.ndarray | None = None) -> tuple[ObjectTexture, float, np.ndarray | None]:
+    """The texture of a flat object turned out of the image plane: what an orthographic camera sees of it.
+
+    The object's plane turns by ``tilt_deg`` about the in-plane line through its origin at ``tilt_axis_deg``
+    (degrees from the object's +y axis, counter-clockwise), so its extent across that line shrinks by
+    ``cos(tilt_deg)`` and a rectangle whose sides are not along the line becomes a parallelogram — the
+    foreshortened phones and scissors of the real BioLab recordings. Not modelled: perspective (the near side
+    larger), shading, and the inner edges of a solid.
+
+    Returns
+    -------
+    texture : ObjectTexture
+        Resampled (bilinear, white outside), same size and oversampling; its extents bound the new drawing.
+    axis_offset_deg : float
+        Where the object's grasp axis (+y) lies in the new texture, degrees from +y, counter-clockwise: the
+        ground-truth axis of a recording turned by ``rotation_deg`` is ``rotation_deg + axis_offset_deg``.
+    mask : ndarray of bool or None
+        ``mask`` (a scene's target pixels) resampled the same way (nearest).
+    """
+    c = float(np.cos(np.radians(tilt_deg)))
+    if not 0.05 < c <= 1.0:
+        raise ValueError(f"tilt_deg must lie within ±87°, got {tilt_deg}")
+    psi = np.radians(tilt_axis_deg)
+    nu, nv = np.cos(psi), np.sin(psi)  # the in-plane direction across the tilt line, which shrinks
+    # forward map p' = (I − (1 − c) n nᵀ) p in object coordinates (u, v); the resampling needs its inverse
+    k = 1.0 / c - 1.0
+    inv_vu = np.array([[1 + k * nv * nv, k * nv * nu], [k * nu * nv, 1 + k * nu * nu]])  # (row, col) = (v, u)
+    centre = np.array(texture.center)
+    offset = centre - inv_vu @ centre
+    image = ndimage.affine_transform(texture.image, inv_vu, offset=offset, order=1, mode="constant", cval=1.0)
+    fwd = np.eye(2) - (1.0 - c) * np.outer([nu, nv], [nu, nv])
+
+    def extent(e: tuple[float, float, float, float]) -> tuple[float, float, float, float]:
+        x0, x1, y0, y1 = e
+        p = fwd @ np.array([[x0, x1, x1, x0], [y0, y0, y1, y1]])
+        return (float(p[0].min()), float(p[0].max()), float(p[1].min()), float(p[1].max()))
+
+    out = ObjectTexture(image.astype(np.float32), texture.oversample, extent(texture.extent),
+                        None if texture.draw_extent is None else extent(texture.draw_extent))
+    axis = fwd @ np.array([0.0, 1.0])
+    offset_deg = float(np.degrees(np.arctan2(-axis[0], axis[1])))
+    warped = None
+    if mask is not None:
+        warped = ndimage.affine_transform(mask.astype(np.uint8), inv_vu, offset=offset, order=0, mode="constant",
+                                          cval=0).astype(bool)
+    return out, offset_deg, warped
