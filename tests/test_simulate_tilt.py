@@ -72,3 +72,16 @@ def test_a_tilted_build_records_its_tilt_and_a_build_without_one_is_unchanged(tm
         assert angle_error(t["axis_deg"], p["axis_deg"] + off) < 1e-3  # the row keeps the tilt to 3 decimals
     with pytest.raises(ValueError):
         build_benchmark(tmp_path / "bad", classes=["wallet"], instances=1, workers=1, progress=False, tilt_deg=85.0)
+
+
+def test_synth_tilt_option(tmp_path, capsys):
+    from dvsgrasp.cli import main
+
+    out = tmp_path / "t"
+    assert main(["synth", str(out), "--classes", "pen", "--instances", "1", "--rotation-step", "180",
+                 "--no-progress", "--workers", "1", "--tilt", "20"]) == 0
+    rows = read_manifest(out)
+    assert len(rows) == 4 and all(abs(r["tilt"]["tilt_deg"]) <= 20.0 for r in rows)
+    capsys.readouterr()
+    assert main(["synth", str(tmp_path / "x"), "--tilt", "90", "--no-progress"]) == 2
+    assert "--tilt" in capsys.readouterr().err
