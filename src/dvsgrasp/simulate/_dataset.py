@@ -147,17 +147,21 @@ def _tilt(texture: ObjectTexture, max_deg: float, seed: int, name: str, instance
           mask: np.ndarray | None = None) -> tuple[dict[str, float], ObjectTexture, float, np.ndarray | None]:
     """One recording's out-of-plane tilt (uniform in ±``max_deg`` about a line at a uniform angle), drawn from its
     own stream so that the other streams, and with them a build without tilt, are unchanged."""
-    rng = np.random.default_rng([int(seed), 8, CLASSES.index(name), int(instance), int(pose == "back"),
-                                 int(round(rot * 1000)) + 10**6])
+    rng = _recording_stream(8, seed, name, instance, pose, rot)
     tilt_deg, line_deg = float(rng.uniform(-max_deg, max_deg)), float(rng.uniform(-90.0, 90.0))
     tex, off, mask = tilt_texture(texture, tilt_deg, line_deg, mask)
     return {"tilt_deg": round(tilt_deg, 3), "tilt_axis_deg": round(line_deg, 3)}, tex, off, mask
 
 
-def _scene_rng(seed: int, name: str, instance: int, pose: str, rot: float) -> np.random.Generator:
-    """The stream a recording's scene is drawn from (a pure function of its identity; the clean stream is another)."""
-    return np.random.default_rng([int(seed), 7, CLASSES.index(name), int(instance), int(pose == "back"),
+def _recording_stream(stream: int, seed: int, name: str, instance: int, pose: str, rot: float) -> np.random.Generator:
+    """Random stream number ``stream`` of one recording (a pure function of its identity and the number)."""
+    return np.random.default_rng([int(seed), int(stream), CLASSES.index(name), int(instance), int(pose == "back"),
                                   int(round(rot * 1000)) + 10**6])
+
+
+def _scene_rng(seed: int, name: str, instance: int, pose: str, rot: float) -> np.random.Generator:
+    """The stream a recording's scene is drawn from (the clean recording's motion and noise are another)."""
+    return _recording_stream(7, seed, name, instance, pose, rot)
 
 
 def _window_truth(events: np.ndarray, on_target: np.ndarray) -> dict[str, Any]:
