@@ -8,16 +8,14 @@ import numpy as np
 import pytest
 
 from dvsgrasp.orientation import angle_error, estimate_orientation
+from dvsgrasp.orientation._pca import pca_axis
 from dvsgrasp.simulate import build_benchmark, read_manifest, render_object, simulate_recording, tilt_texture
 
 
 def _dark_pca_deg(image: np.ndarray) -> float:
     """The principal axis of a texture's dark pixels, degrees from +y (row = y up), counter-clockwise."""
     rows, cols = np.nonzero(image < 0.5)
-    c = np.cov(np.vstack([cols, rows]).astype(np.float64))
-    w, v = np.linalg.eigh(c)
-    dx, dy = v[:, -1]
-    return float((np.degrees(np.arctan2(-dx, dy)) + 90.0) % 180.0 - 90.0)
+    return pca_axis(cols.astype(np.float64), rows.astype(np.float64))[0]
 
 
 @pytest.mark.parametrize("tilt, line", [(0.0, 10.0), (50.0, 0.0), (50.0, 90.0), (50.0, 40.0), (60.0, -35.0)])
