@@ -3,6 +3,8 @@
     python benchmarks/grasp_validation.py data/benchmark --candidate base '{"arch": {"members": 1}}' \
         --candidate strong_aug '{"arch": {"members": 1}, "params": {"scale_jitter": 0.2, "aspect_jitter": 0.25}}' \
         --seeds 0,1,2 [--folds 5] [--json out.json]
+    python benchmarks/grasp_validation.py data/benchmark --train-dir data/mixed --also-test data/cluttered \
+        --candidate mixed '{"arch": {"members": 1}}'      # another training set, scored on the same tests
 
 The unseen column of Table III is the test of generalisation to new objects, so it must not choose
 the training parameters. This script mimics it inside the 15 seen classes: the seen classes are dealt
@@ -13,6 +15,10 @@ others (*seen*). Each candidate is a JSON object with optional ``params`` (train
 ``DEFAULT_TRAINING``) and ``arch`` (``DEFAULT_ARCH``). With several seeds it also reports the mean
 of the seeds' probabilities (a deep ensemble of separately trained models: with one-member candidates
 and seeds s, s+1, ..., exactly what ``dvsgrasp train --seed s --members N`` ships).
+
+``--train-dir DIR`` takes the training windows from another benchmark of the same classes and instances (e.g. one
+built with ``--scene mixed``), so that two training sets are compared on the same test windows; ``--also-test DIR``
+scores every fold's model on a second benchmark too (its columns are suffixed ``@DIR``).
 
 Numbers are window-weighted over the folds, in %. Cost: one training per candidate, fold and seed
 (about 70 s each for a one-member model on this 2-core machine).
@@ -50,6 +56,9 @@ def main() -> int:
     ap.add_argument("--seeds", default="0", help="comma-separated training seeds (default 0)")
     ap.add_argument("--folds", type=int, default=5)
     ap.add_argument("--json", default=None, help="write every number here")
+    ap.add_argument("--train-dir", default=None, help="take the training windows from this benchmark (default: dataset_dir)")
+    ap.add_argument("--also-test", action="append", default=[], metavar="DIR",
+                    help="also score each fold's model on this benchmark's windows (columns suffixed @DIR)")
     ap.add_argument("--save-probs", default=None, metavar="NPZ",
                     help="write the pseudo-unseen windows' probabilities (the mean over seeds), classes and folds, one "
                     "file per candidate (NPZ_<candidate>.npz), for benchmarks/grasp_calibration.py")
@@ -59,6 +68,8 @@ def main() -> int:
 
     torch.set_num_threads(2)
     data = load_grasp_data(args.dataset_dir, progress=False)
+    train_data = load_grasp_data(args.train_dir, progress=False) if args.train_dir else data
+    extra = {d: load_grasp_data(d, progress=False) for d in args.also_test}
     seeds = [int(s) for s in args.seeds.split(",")]
     folds = class_folds(args.folds)
     results: dict[str, dict] = {}
@@ -66,17 +77,22 @@ def main() -> int:
         spec = json.loads(spec)
         params = {**DEFAULT_TRAINING, **spec.get("params", {})}
         arch = {**DEFAULT_ARCH, **spec.get("arch", {})}
-        cols: dict[str, dict[str, list]] = {"pseudo_unseen": {"single": [], "ensemble": []}, "seen": {"single": [], "ensemble": []}}
+        names = ["pseudo_unseen", "seen"] + [f"{c}@{d}" for d in extra for c in ("pseudo_unseen", "seen")]
+        cols: dict[str, dict[str, list]] = {c: {"single": [], "ensemble": []} for c in names}
         saved: dict[str, list] = {"probs": [], "classes": [], "fold": []}
         ceiling = []
         for held in folds:
             m = split_windows(data, "instance", hold_out=held)
             tests = {"pseudo_unseen": data.subset(m["test_unseen"]), "seen": data.subset(m["test_seen"])}
-            ceiling.append((len(tests["pseudo_unseen"]), exact_set_ceiling(data.classes[m["train"]], tests["pseudo_unseen"].classes)))
+            for d, other in extra.items():
+                mo = split_windows(other, "instance", hold_out=held)
+                tests.update({f"pseudo_unseen@{d}": other.subset(mo["test_unseen"]), f"seen@{d}": other.subset(mo["test_seen"])})
+            train = split_windows(train_data, "instance", hold_out=held)["train"] if args.train_dir else m["train"]
+            ceiling.append((len(tests["pseudo_unseen"]), exact_set_ceiling(train_data.classes[train], tests["pseudo_unseen"].classes)))
             probs: dict[str, list[np.ndarray]] = {c: [] for c in tests}
             for seed in seeds:
                 t0 = time.perf_counter()
-                net, _ = train_network(data.inputs[m["train"]], data.targets[m["train"]], seed=seed, arch=arch, params=params, progress=False)
+                net, _ = train_network(train_data.inputs[train], train_data.targets[train], seed=seed, arch=arch, params=params, progress=False)
                 for col, d in tests.items():
                     p = torch_probabilities(net, d.inputs)
                     probs[col].append(p)
@@ -99,17 +115,19 @@ def main() -> int:
             "pseudo_unseen_exact_set_ceiling": sum(k * c for k, c in ceiling) / sum(k for k, _ in ceiling),
         }
 
-    print("\n| candidate | scoring | pseudo-unseen paper rule (argmax) | (Table I rule) | pseudo-unseen exact set | "
-          "pseudo-unseen ECE | seen paper rule (argmax) | (Table I rule) | seen exact set |")
-    print("|---|---|---|---|---|---|---|---|---|")
-    for name, r in results.items():
-        kinds = ["single"] + (["ensemble"] if len(seeds) > 1 else [])
-        for kind in kinds:
-            label = "one seed (mean over seeds)" if kind == "single" else f"mean of {len(seeds)} seeds' probabilities"
-            u, s = r["pseudo_unseen"][kind], r["seen"][kind]
-            print(f"| {name} | {label} | {100 * u['paper_rule']:.2f} | {100 * u['paper_rule_applicable']:.2f} | "
-                  f"{100 * u['exact_set']:.2f} | {u['ece']:.3f} | {100 * s['paper_rule']:.2f} | "
-                  f"{100 * s['paper_rule_applicable']:.2f} | {100 * s['exact_set']:.2f} |")
+    for suffix in [""] + [f"@{d}" for d in extra]:
+        print(f"\n{'tests: ' + (suffix[1:] or args.dataset_dir)}")
+        print("| candidate | scoring | pseudo-unseen paper rule (argmax) | (Table I rule) | pseudo-unseen exact set | "
+              "pseudo-unseen ECE | seen paper rule (argmax) | (Table I rule) | seen exact set |")
+        print("|---|---|---|---|---|---|---|---|---|")
+        for name, r in results.items():
+            kinds = ["single"] + (["ensemble"] if len(seeds) > 1 else [])
+            for kind in kinds:
+                label = "one seed (mean over seeds)" if kind == "single" else f"mean of {len(seeds)} seeds' probabilities"
+                u, s = r["pseudo_unseen" + suffix][kind], r["seen" + suffix][kind]
+                print(f"| {name} | {label} | {100 * u['paper_rule']:.2f} | {100 * u['paper_rule_applicable']:.2f} | "
+                      f"{100 * u['exact_set']:.2f} | {u['ece']:.3f} | {100 * s['paper_rule']:.2f} | "
+                      f"{100 * s['paper_rule_applicable']:.2f} | {100 * s['exact_set']:.2f} |")
     print(f"\nexact-set ceiling of the pseudo-unseen column: {100 * next(iter(results.values()))['pseudo_unseen_exact_set_ceiling']:.2f} %")
     if args.json:
         with open(args.json, "w") as f:
