@@ -34,6 +34,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--tilt", type=float, default=0.0, metavar="DEG",
                    help="turn each recording's object out of the image plane by up to ±DEG degrees (foreshortened; "
                         "default 0: facing the sensor, as in the paper; docs/simulator.md)")
+    p.add_argument("--solid", action="store_true",
+                   help="with --tilt: draw each object as a solid seen through a pinhole (perspective; the flat classes' "
+                        "side walls), not a flat drawing turned orthographically (docs/simulator.md)")
     p.add_argument("--contact-sheet", metavar="PATH", help="also save a PNG with one event frame per class, instance and pose")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_scheduler_arg(p)
@@ -55,6 +58,9 @@ def _run(args: argparse.Namespace) -> int:
     if not 0 <= args.tilt <= 80:
         print("dvsgrasp: error: --tilt must lie in [0, 80] degrees", file=sys.stderr)
         return 2
+    if args.solid and (not args.tilt or args.scene != "clean"):
+        print("dvsgrasp: error: --solid needs --tilt DEG > 0 and the clean scene", file=sys.stderr)
+        return 2
     if os.path.exists(args.out_dir) and not os.path.isdir(args.out_dir):
         print(f"dvsgrasp: error: {args.out_dir}: exists and is not a folder", file=sys.stderr)
         return 1
@@ -71,6 +77,7 @@ def _run(args: argparse.Namespace) -> int:
         scheduler=args.scheduler,
         scene=args.scene,
         tilt_deg=args.tilt,
+        solid=args.solid,
     )
     n_events = sum(r["n_events"] for r in rows)
     print(f"wrote {len(rows)} recordings ({n_events} events) and {args.out_dir.rstrip('/')}/manifest.jsonl")

@@ -30,7 +30,8 @@ from .._version import __version__
 from ..executor import map_tasks
 from ..windows import DEFAULT_WINDOW
 from ._clutter import SCENES, ClutterConfig, _object, compose_scene
-from ._objects import CLASSES, GRASPS_BY_CLASS, POSES, UNSEEN_CLASSES, ObjectTexture, tilt_texture
+from ._objects import (CLASSES, DEFAULT_FOCAL_PX, GRASPS_BY_CLASS, POSES, UNSEEN_CLASSES, ObjectTexture, solid_texture,
+                       tilt_texture)
 from ._scene import MotionConfig, simulate_recording, wrap_angle
 from ._sensor import SensorConfig
 
@@ -83,7 +84,7 @@ def _task(args: tuple) -> tuple[list[dict[str, Any]], np.ndarray | None]:
     from ..io import write_events  # imported here: the worker processes import the package lazily
     from ..viz import event_frame_rgb
 
-    out_dir, name, instance, pose, rots, seed, sensor, motion, min_events, preview_rot, scene, clutter, tilt = args
+    out_dir, name, instance, pose, rots, seed, sensor, motion, min_events, preview_rot, scene, clutter, tilt, solid = args
     texture = _object(name, instance, pose, seed)  # the scenes' renderer caches it too: rendered once per worker
     rows = []
     preview = None
@@ -111,7 +112,7 @@ def _task(args: tuple) -> tuple[list[dict[str, Any]], np.ndarray | None]:
         else:
             tex = texture
             if tilt:
-                tilted, tex, off, _ = _tilt(texture, tilt, seed, name, instance, pose, rot)
+                tilted, tex, off, _ = _tilt(texture, tilt, seed, name, instance, pose, rot, solid=solid)
                 axis = wrap_angle(rot + off)
             rec = simulate_recording(name, instance, pose, rot, seed, min_events=min_events, sensor=sensor,
                                      motion=motion, texture=tex)
@@ -144,13 +145,19 @@ def _task(args: tuple) -> tuple[list[dict[str, Any]], np.ndarray | None]:
 
 
 def _tilt(texture: ObjectTexture, max_deg: float, seed: int, name: str, instance: int, pose: str, rot: float,
-          mask: np.ndarray | None = None) -> tuple[dict[str, float], ObjectTexture, float, np.ndarray | None]:
+          mask: np.ndarray | None = None, solid: bool = False) -> tuple[dict[str, Any], ObjectTexture, float, np.ndarray | None]:
     """One recording's out-of-plane tilt (uniform in ±``max_deg`` about a line at a uniform angle), drawn from its
-    own stream so that the other streams, and with them a build without tilt, are unchanged."""
+    own stream so that the other streams, and with them a build without tilt, are unchanged. ``solid``: the object
+    drawn as a solid through a pinhole (:func:`~dvsgrasp.simulate.solid_texture`) instead of a flat drawing turned
+    orthographically (:func:`~dvsgrasp.simulate.tilt_texture`); the same draws either way."""
     rng = _recording_stream(8, seed, name, instance, pose, rot)
     tilt_deg, line_deg = float(rng.uniform(-max_deg, max_deg)), float(rng.uniform(-90.0, 90.0))
+    row: dict[str, Any] = {"tilt_deg": round(tilt_deg, 3), "tilt_axis_deg": round(line_deg, 3)}
+    if solid:
+        tex, off, depth = solid_texture(name, instance, pose, seed, tilt_deg, line_deg, oversample=texture.oversample)
+        return {**row, "solid": True, "thickness_px": round(depth, 3), "focal_px": DEFAULT_FOCAL_PX}, tex, off, None
     tex, off, mask = tilt_texture(texture, tilt_deg, line_deg, mask)
-    return {"tilt_deg": round(tilt_deg, 3), "tilt_axis_deg": round(line_deg, 3)}, tex, off, mask
+    return row, tex, off, mask
 
 
 def _recording_stream(stream: int, seed: int, name: str, instance: int, pose: str, rot: float) -> np.random.Generator:
@@ -198,6 +205,7 @@ def build_benchmark(
     scene: str = "clean",
     clutter: ClutterConfig | None = None,
     tilt_deg: float = 0.0,
+    solid: bool = False,
 ) -> list[dict[str, Any]]:
     """Simulate the benchmark into ``out_dir`` and write its manifest; return the manifest rows.
 
@@ -239,6 +247,11 @@ def build_benchmark(
         recording's object (or scene) is turned out of that plane by an angle drawn uniformly in ±``tilt_deg``
         about a line at a random angle (:func:`~dvsgrasp.simulate.tilt_texture`): it is foreshortened, and the
         manifest's ``axis_deg`` is the image of its axis; the row gains ``tilt`` (``tilt_deg``, ``tilt_axis_deg``).
+    solid : bool
+        With ``tilt_deg``: draw each object as a solid seen through a pinhole (:func:`~dvsgrasp.simulate.solid_texture`:
+        the near side larger, the flat classes' side walls in view) instead of a flat drawing turned
+        orthographically; the same tilt draws. ``tilt`` then also records ``solid``, ``thickness_px`` and
+        ``focal_px``. Clean scenes only.
 
     Raises
     ------
@@ -260,6 +273,8 @@ def build_benchmark(
         raise ValueError(f"min_windows must be >= 1, got {min_windows}")
     if not 0.0 <= tilt_deg <= 80.0:
         raise ValueError(f"tilt_deg must lie in [0, 80], got {tilt_deg}")
+    if solid and (not tilt_deg or scene != "clean"):
+        raise ValueError("solid needs tilt_deg > 0 and the clean scene (a scene's drawing is not one solid)")
     rots = rotations(rotation_step)
     preview_rot = min(rots, key=abs)
     out = Path(out_dir)
@@ -270,7 +285,7 @@ def build_benchmark(
 
     min_events = min_windows * WINDOW_EVENTS
     tasks = [
-        (str(out), c, i, pose, rots, int(seed), sensor, motion, min_events, preview_rot, scene, clutter, float(tilt_deg))
+        (str(out), c, i, pose, rots, int(seed), sensor, motion, min_events, preview_rot, scene, clutter, float(tilt_deg), bool(solid))
         for c in classes for i in range(instances) for pose in POSES
     ]  # fmt: skip
     workers = max(1, min(workers or os.cpu_count() or 1, len(tasks)))
@@ -317,6 +332,7 @@ def build_benchmark(
         "motion": asdict(motion),
         **({"scene": scene, "clutter": asdict(clutter)} if scene != "clean" else {}),
         **({"tilt_deg": float(tilt_deg)} if tilt_deg else {}),
+        **({"solid": True, "focal_px": DEFAULT_FOCAL_PX} if solid else {}),
     }
     with open(out / "benchmark.json", "w") as f:
         json.dump(info, f, indent=2)

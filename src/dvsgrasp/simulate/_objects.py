@@ -19,6 +19,7 @@ increasing upwards, like event frames.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Callable
 
 import numpy as np
@@ -35,6 +36,9 @@ __all__ = [
     "ObjectTexture",
     "render_object",
     "tilt_texture",
+    "solid_texture",
+    "SLAB_THICKNESS",
+    "DEFAULT_FOCAL_PX",
 ]
 
 #: The 20 classes, in Table I order (snake_case names used everywhere: manifest, CLI, docs).
@@ -70,6 +74,19 @@ AXIS_DEFINITION: dict[str, str] = {
 }
 
 _HALF = 60.0  # canvas half-size (sensor px): objects up to ~115 px long
+
+#: How thick the flat classes are, as a share of their width (the smaller side of their extent): the depth of the
+#: slab :func:`solid_texture` extrudes (a phone 8 mm thick and 75 mm wide: 0.11; a remote 25 of 50 mm: 0.45).
+#: The revolved and rounded classes (bottle, can, glass, jar, pen, marker, umbrella, mouse, toy car, pan) are not
+#: slabs: they get the perspective alone.
+SLAB_THICKNESS: dict[str, float] = {
+    "mobile_phone": 0.11, "wallet": 0.15, "remote_controller": 0.45, "thumb_drive": 0.45, "container_tube": 0.35,
+    "comb": 0.10, "fork": 0.05, "spoon": 0.08, "scissors": 0.08, "table_tennis_bat": 0.06,
+}
+#: The focal length in pixels of a DVS128 (40 µm pixels) behind a 4.5 mm lens. In object coordinates (sensor px at
+#: the viewing distance) the camera stands this far from the object, whatever the distance: the perspective of
+#: a tilted object depends on it alone.
+DEFAULT_FOCAL_PX = 112.5
 
 
 class _Canvas:
@@ -731,3 +748,120 @@ def tilt_texture(texture: ObjectTexture, tilt_deg: float, tilt_axis_deg: float,
         warped = ndimage.affine_transform(mask.astype(np.uint8), inv_vu, offset=offset, order=0, mode="constant",
                                           cval=0).astype(bool)
     return out, offset_deg, warped
+
+
+@lru_cache(maxsize=16)
+def _sharp_render(name: str, instance: int, pose: str, seed: int, oversample: int) -> ObjectTexture:
+    """render_object without the optical blur, once per worker (every rotation of an instance tilts the same face)."""
+    return render_object(name, instance, pose, seed, oversample, blur_px=0.0)
+
+
+def solid_texture(
+    name: str,
+    instance: int,
+    pose: str = "front",
+    seed: int = 0,
+    tilt_deg: float = 0.0,
+    tilt_axis_deg: float = 0.0,
+    *,
+    thickness_px: float | None = None,
+    focal_px: float = DEFAULT_FOCAL_PX,
+    side_shade: float = 0.6,
+    oversample: int = 3,
+    blur_px: float = 0.6,
+) -> tuple[ObjectTexture, float, float]:
+    """One instance drawn as a solid turned out of the image plane, seen through a pinhole camera.
+
+    The drawing of :func:`render_object` is the solid's front face. The solid is that face extruded backwards by
+    ``thickness_px`` (a slab: :data:`SLAB_THICKNESS` of its width by default, 0 for the revolved classes) and
+    turned by ``tilt_deg`` about the in-plane line through its origin at ``tilt_axis_deg`` (as
+    :func:`tilt_texture`); the camera looks at it from ``focal_px`` away (object coordinates, see
+    :data:`DEFAULT_FOCAL_PX`), so the near side is drawn larger than the far one (a phone turned by 30° about its
+    short axis: its near end 1.37 times as wide as its far end). The slab's side walls, where the turn shows them,
+    are painted ``side_shade`` times the face's median reflectance (lit from the camera, a wall seen at a grazing
+    angle is darker); their edge with the face is an inner edge that fires as the hand moves. The optical blur is
+    applied after the projection.
+
+    Not modelled: a revolved solid's end caps (a bottle turned towards the camera shows its base as an ellipse;
+    here it shows the drawing's outline only), curved walls, and the light's direction.
+
+    Returns
+    -------
+    texture : ObjectTexture
+        Same size and oversampling as :func:`render_object`'s; the extent bounds the new drawing.
+    axis_offset_deg : float
+        Where the object's grasp axis (+y) lies in the image, degrees from +y, counter-clockwise (the image of a
+        straight line through a pinhole is straight): a recording turned by ``rotation_deg`` has its axis at
+        ``rotation_deg + axis_offset_deg``.
+    thickness_px : float
+        The slab's depth used (object coordinates).
+
+    Raises
+    ------
+    ValueError
+        As :func:`render_object`; ``|tilt_deg|`` ≥ 80°, ``focal_px`` not positive, or a negative thickness.
+    """
+    if not abs(tilt_deg) < 80.0:
+        raise ValueError(f"tilt_deg must lie within ±80°, got {tilt_deg}")
+    if not focal_px > 0:
+        raise ValueError(f"focal_px must be positive, got {focal_px}")
+    sharp = _sharp_render(name, int(instance), pose, int(seed), int(oversample))
+    x0, x1, y0, y1 = sharp.extent
+    depth = SLAB_THICKNESS.get(name, 0.0) * min(x1 - x0, y1 - y0) if thickness_px is None else float(thickness_px)
+    if depth < 0:
+        raise ValueError(f"thickness_px must be >= 0, got {thickness_px}")
+    tau, psi = np.radians(tilt_deg), np.radians(tilt_axis_deg)
+    ct, st = float(np.cos(tau)), float(np.sin(tau))
+    line = np.array([-np.sin(psi), np.cos(psi)])  # the tilt line's direction (kept)
+    across = np.array([np.cos(psi), np.sin(psi)])  # across it (foreshortened, and in depth)
+    f = float(focal_px)
+    img = sharp.image
+    n = img.shape[0]
+    centre = (n - 1) / 2.0
+    pix = (np.arange(n) - centre) / oversample
+    gx, gy = np.meshgrid(pix, pix)  # image coordinates of the output pixels [row, col]
+    alpha = gx * line[0] + gy * line[1]
+    beta = gx * across[0] + gy * across[1]
+
+    def sample(layer_depth: float, image: np.ndarray, order: int) -> np.ndarray:
+        # a point (a, b) of the face at depth d behind it: in-plane a·line + (b cos τ − d sin τ)·across, depth
+        # b sin τ + d cos τ, drawn at f / (f + depth) times its in-plane position; solved for (a, b) per pixel
+        d = layer_depth
+        den = f * ct - beta * st
+        ok = den > 1e-6 * f  # in front of the vanishing line
+        b = np.where(ok, (beta * (f + d * ct) + f * d * st) / np.where(ok, den, 1.0), 0.0)
+        scale = f / (f + b * st + d * ct)
+        a = alpha / scale
+        px, py = a * line[0] + b * across[0], a * line[1] + b * across[1]
+        coords = np.stack([py * oversample + centre, px * oversample + centre])
+        out = ndimage.map_coordinates(image, coords, order=order, mode="constant", cval=1.0)
+        return np.where(ok, out, 1.0)
+
+    drawn = img < 0.995
+    out = np.ones_like(img)
+    if depth > 0 and st != 0.0:
+        side = float(np.clip(side_shade * np.median(img[drawn]), 0.0, 1.0))
+        mask = (~drawn).astype(np.float32)  # 0 on the object, 1 around it
+        steps = max(2, int(np.ceil(depth * abs(st) * oversample)) + 1)  # a layer every texture pixel of the walls
+        for d in np.linspace(depth, 0.0, steps)[:-1]:  # back to front: the nearer layers cover the farther ones
+            out[sample(float(d), mask, 0) < 0.5] = side
+    face = sample(0.0, img, 1)
+    on_face = sample(0.0, (~drawn).astype(np.float32), 0) < 0.5
+    out = np.where(on_face, face, out)
+    if blur_px > 0:
+        out = ndimage.gaussian_filter(out, blur_px * oversample, mode="constant", cval=1.0)
+    out = np.clip(out, 0.0, 1.0).astype(np.float32)
+    rows, cols = np.nonzero(out < 0.995)
+    if len(rows) == 0:
+        raise ValueError(f"{name} instance {instance} {pose}: nothing left in view after the tilt")
+    to_obj = lambda i: (i + 0.5) / oversample - _HALF  # noqa: E731
+    extent = (to_obj(cols.min() - 1), to_obj(cols.max() + 1), to_obj(rows.min() - 1), to_obj(rows.max() + 1))
+
+    def project(p: np.ndarray) -> np.ndarray:
+        a, b = float(p @ line), float(p @ across)
+        return (a * line + b * ct * across) * f / (f + b * st)
+
+    h = 0.25 * (y1 - y0)
+    axis = project(np.array([0.0, h])) - project(np.array([0.0, -h]))
+    offset_deg = float(np.degrees(np.arctan2(-axis[0], axis[1])))
+    return ObjectTexture(out, oversample, extent), offset_deg, depth
