@@ -59,10 +59,13 @@ def test_a_slab_turned_out_of_the_plane_shows_a_darker_side_wall_on_the_side_tha
 
 
 def test_the_reported_axis_is_the_drawn_axis():
-    for tilt, line in [(30.0, 40.0), (-25.0, -60.0), (55.0, 15.0)]:
-        tex, offset, _ = solid_texture("pen", 1, tilt_deg=tilt, tilt_axis_deg=line)
+    for name, tilt, line in [("pen", 30.0, 40.0), ("pen", -25.0, -60.0), ("remote_controller", 55.0, 15.0)]:
+        tex, offset, _ = solid_texture(name, 1, tilt_deg=tilt, tilt_axis_deg=line)
         rows, cols = np.nonzero(tex.image < 0.5)
-        assert angle_error(pca_axis(cols.astype(float), rows.astype(float))[0], offset) < 2.0, (tilt, line)
+        # within 3°: a perspective drawing is not symmetric about its axis's image, so its PCA leans a little
+        assert angle_error(pca_axis(cols.astype(float), rows.astype(float))[0], offset) < 3.0, (name, tilt, line)
+        # a pinhole draws a line through the origin where an orthographic camera does: the same offset
+        assert offset == pytest.approx(tilt_texture(render_object(name, 1), tilt, line)[1], abs=1e-9)
     with pytest.raises(ValueError):
         solid_texture("pen", 0, tilt_deg=85.0)
     with pytest.raises(ValueError):
@@ -92,3 +95,37 @@ def test_synth_solid_option(tmp_path, capsys):
     capsys.readouterr()
     assert main(["synth", str(tmp_path / "x"), "--solid", "--no-progress"]) == 2
     assert "--solid" in capsys.readouterr().err
+
+
+def test_a_can_is_a_solid_of_revolution_lit_from_the_camera_and_turned_it_shows_an_end():
+    from dvsgrasp.simulate import REVOLVED
+
+    assert "can" in REVOLVED
+    sharp = render_object("can", 0, blur_px=0.0)
+    width = sharp.extent[1] - sharp.extent[0]
+    height = sharp.extent[3] - sharp.extent[2]
+    upright, _, diameter = solid_texture("can", 0)
+    assert diameter == pytest.approx(width, rel=0.05)
+    # facing the camera: as wide as the drawing (its sides lie in the object's plane), taller by the perspective of
+    # its rims' near points, which stand a radius closer to the camera (the rims look like ellipses)
+    rows, cols = np.nonzero(upright.image < 0.9)
+    assert (cols.max() - cols.min()) / 3 == pytest.approx(width, rel=0.06)
+    near = DEFAULT_FOCAL_PX / (DEFAULT_FOCAL_PX - diameter / 2)
+    assert (rows.max() - rows.min()) / 3 == pytest.approx(height * near, rel=0.06)
+    # lit from the camera: against the drawing, brighter along the middle than near the silhouette
+    flat = render_object("can", 0)
+    n = flat.image.shape[0]
+    band = slice(n // 2 - 20, n // 2 + 20)  # rows near the middle, where the perspective hardly moves them
+    ratio = upright.image[band] / np.maximum(flat.image[band], 1e-3)
+    x = np.abs(np.arange(n) - (n - 1) / 2) / 3
+    on = flat.image[band] < 0.9
+    r = width / 2
+    centre_ratio = np.median(ratio[on & (x < r / 3)[None, :]])
+    edge_ratio = np.median(ratio[on & ((x > 0.75 * r) & (x < 0.9 * r))[None, :]])
+    assert centre_ratio > edge_ratio + 0.1
+    # turned about the horizontal line by 35°: the length foreshortens and an end disc adds diameter·sin(35°)
+    tilted, _, _ = solid_texture("can", 0, tilt_deg=35.0, tilt_axis_deg=90.0)
+    rows = np.nonzero((tilted.image < 0.9).any(axis=1))[0]
+    drawn = (rows.max() - rows.min()) / 3
+    s, c = np.sin(np.radians(35.0)), np.cos(np.radians(35.0))
+    assert drawn > height * c + 0.5 * diameter * s  # more than the flat drawing's foreshortened length

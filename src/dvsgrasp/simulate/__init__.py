@@ -18,7 +18,8 @@ See ``docs/simulator.md`` for the model and ``docs/realism.md`` for its comparis
 from ._clutter import SCENES, ClutterConfig, compose_scene
 from ._dataset import (MANIFEST, WINDOW_EVENTS, build_benchmark, read_manifest, read_target_events, rotations,
                        save_contact_sheet)
-from ._objects import (AXIS_DEFINITION, CLASSES, DEFAULT_FOCAL_PX, GRASPS_BY_CLASS, POSES, SLAB_THICKNESS, UNSEEN_CLASSES,
+from ._objects import (AXIS_DEFINITION, CLASSES, DEFAULT_FOCAL_PX, GRASPS_BY_CLASS, POSES, REVOLVED, SLAB_THICKNESS,
+                       UNSEEN_CLASSES,
                        ObjectTexture, render_object, solid_texture, tilt_texture)
 from ._scene import MotionConfig, recording_seed, simulate_recording, wrap_angle
 from ._sensor import DvsSensor, SensorConfig, merge_with_refractory, simulate_events
@@ -38,6 +39,7 @@ __all__ = [
     "tilt_texture",
     "solid_texture",
     "SLAB_THICKNESS",
+    "REVOLVED",
     "DEFAULT_FOCAL_PX",
     "MotionConfig",
     "simulate_recording",

@@ -249,7 +249,8 @@ def build_benchmark(
         manifest's ``axis_deg`` is the image of its axis; the row gains ``tilt`` (``tilt_deg``, ``tilt_axis_deg``).
     solid : bool
         With ``tilt_deg``: draw each object as a solid seen through a pinhole (:func:`~dvsgrasp.simulate.solid_texture`:
-        the near side larger, the flat classes' side walls in view) instead of a flat drawing turned
+        the near side larger, the flat classes' side walls in view, the revolved classes as solids of revolution) instead
+        of a flat drawing turned
         orthographically; the same tilt draws. ``tilt`` then also records ``solid``, ``thickness_px`` and
         ``focal_px``. Clean scenes only.
 

@@ -38,6 +38,7 @@ __all__ = [
     "tilt_texture",
     "solid_texture",
     "SLAB_THICKNESS",
+    "REVOLVED",
     "DEFAULT_FOCAL_PX",
 ]
 
@@ -77,12 +78,15 @@ _HALF = 60.0  # canvas half-size (sensor px): objects up to ~115 px long
 
 #: How thick the flat classes are, as a share of their width (the smaller side of their extent): the depth of the
 #: slab :func:`solid_texture` extrudes (a phone 8 mm thick and 75 mm wide: 0.11; a remote 25 of 50 mm: 0.45).
-#: The revolved and rounded classes (bottle, can, glass, jar, pen, marker, umbrella, mouse, toy car, pan) are not
-#: slabs: they get the perspective alone.
+#: The revolved classes (:data:`REVOLVED`) are solids of revolution instead; the rounded ones (umbrella, mouse,
+#: toy car, pan) get the perspective alone.
 SLAB_THICKNESS: dict[str, float] = {
     "mobile_phone": 0.11, "wallet": 0.15, "remote_controller": 0.45, "thumb_drive": 0.45, "container_tube": 0.35,
     "comb": 0.10, "fork": 0.05, "spoon": 0.08, "scissors": 0.08, "table_tennis_bat": 0.06,
 }
+#: The classes drawn as solids of revolution about their grasp axis by :func:`solid_texture` (their drawing is the
+#: side view; the radius at each height is the drawing's half-width there).
+REVOLVED: frozenset[str] = frozenset({"bottle", "can", "drinking_glass", "jar", "pen", "marker"})
 #: The focal length in pixels of a DVS128 (40 µm pixels) behind a 4.5 mm lens. In object coordinates (sensor px at
 #: the viewing distance) the camera stands this far from the object, whatever the distance: the perspective of
 #: a tilted object depends on it alone.
@@ -767,14 +771,18 @@ def solid_texture(
     thickness_px: float | None = None,
     focal_px: float = DEFAULT_FOCAL_PX,
     side_shade: float = 0.6,
+    shade: float = 0.5,
     oversample: int = 3,
     blur_px: float = 0.6,
 ) -> tuple[ObjectTexture, float, float]:
     """One instance drawn as a solid turned out of the image plane, seen through a pinhole camera.
 
     The drawing of :func:`render_object` is the solid's front face. The solid is that face extruded backwards by
-    ``thickness_px`` (a slab: :data:`SLAB_THICKNESS` of its width by default, 0 for the revolved classes) and
-    turned by ``tilt_deg`` about the in-plane line through its origin at ``tilt_axis_deg`` (as
+    ``thickness_px`` (a slab: :data:`SLAB_THICKNESS` of its width by default, 0 for the rounded classes), or, for
+    the :data:`REVOLVED` classes, the solid of revolution about the grasp axis whose radius at each height is the
+    drawing's half-width there (its wall coloured as the drawing at the same height and offset, its flat ends as
+    the drawing's end rows, lit from the camera: ``shade`` + (1 − ``shade``)·cos of the angle between the surface's
+    normal and the line of sight, so a cylinder darkens towards its silhouette), and turned by ``tilt_deg`` about the in-plane line through its origin at ``tilt_axis_deg`` (as
     :func:`tilt_texture`); the camera looks at it from ``focal_px`` away (object coordinates, see
     :data:`DEFAULT_FOCAL_PX`), so the near side is drawn larger than the far one (a phone turned by 30° about its
     short axis: its near end 1.37 times as wide as its far end). The slab's side walls, where the turn shows them,
@@ -782,8 +790,9 @@ def solid_texture(
     angle is darker); their edge with the face is an inner edge that fires as the hand moves. The optical blur is
     applied after the projection.
 
-    Not modelled: a revolved solid's end caps (a bottle turned towards the camera shows its base as an ellipse;
-    here it shows the drawing's outline only), curved walls, and the light's direction.
+    A revolved solid is rendered as a cloud of surface points (twice the texture's resolution) with a depth
+    buffer: the nearest point per texture pixel. Not modelled: an open glass's inside (its top is closed), the
+    light's own direction, specular reflections.
 
     Returns
     -------
@@ -794,7 +803,7 @@ def solid_texture(
         straight line through a pinhole is straight): a recording turned by ``rotation_deg`` has its axis at
         ``rotation_deg + axis_offset_deg``.
     thickness_px : float
-        The slab's depth used (object coordinates).
+        The slab's depth used (object coordinates); for a revolved solid its largest diameter.
 
     Raises
     ------
@@ -807,6 +816,11 @@ def solid_texture(
         raise ValueError(f"focal_px must be positive, got {focal_px}")
     sharp = _sharp_render(name, int(instance), pose, int(seed), int(oversample))
     x0, x1, y0, y1 = sharp.extent
+    if name in REVOLVED and thickness_px is None:
+        out, depth = _revolved(sharp.image, np.radians(tilt_deg), np.radians(tilt_axis_deg), float(focal_px), oversample,
+                               shade)
+        return _finish(name, instance, pose, out, oversample, blur_px, tilt_deg, tilt_axis_deg, float(focal_px),
+                       0.25 * (y1 - y0), depth)
     depth = SLAB_THICKNESS.get(name, 0.0) * min(x1 - x0, y1 - y0) if thickness_px is None else float(thickness_px)
     if depth < 0:
         raise ValueError(f"thickness_px must be >= 0, got {thickness_px}")
@@ -848,6 +862,12 @@ def solid_texture(
     face = sample(0.0, img, 1)
     on_face = sample(0.0, (~drawn).astype(np.float32), 0) < 0.5
     out = np.where(on_face, face, out)
+    return _finish(name, instance, pose, out, oversample, blur_px, tilt_deg, tilt_axis_deg, f, 0.25 * (y1 - y0), depth)
+
+
+def _finish(name: str, instance: int, pose: str, out: np.ndarray, oversample: int, blur_px: float, tilt_deg: float,
+            tilt_axis_deg: float, f: float, h: float, depth: float) -> tuple[ObjectTexture, float, float]:
+    """Blur, extent and the image of the grasp axis (the line through the origin along +y, as the pinhole draws it)."""
     if blur_px > 0:
         out = ndimage.gaussian_filter(out, blur_px * oversample, mode="constant", cval=1.0)
     out = np.clip(out, 0.0, 1.0).astype(np.float32)
@@ -856,12 +876,77 @@ def solid_texture(
         raise ValueError(f"{name} instance {instance} {pose}: nothing left in view after the tilt")
     to_obj = lambda i: (i + 0.5) / oversample - _HALF  # noqa: E731
     extent = (to_obj(cols.min() - 1), to_obj(cols.max() + 1), to_obj(rows.min() - 1), to_obj(rows.max() + 1))
+    tau, psi = np.radians(tilt_deg), np.radians(tilt_axis_deg)
+    line = np.array([-np.sin(psi), np.cos(psi)])
+    across = np.array([np.cos(psi), np.sin(psi)])
 
     def project(p: np.ndarray) -> np.ndarray:
         a, b = float(p @ line), float(p @ across)
-        return (a * line + b * ct * across) * f / (f + b * st)
+        return (a * line + b * np.cos(tau) * across) * f / (f + b * np.sin(tau))
 
-    h = 0.25 * (y1 - y0)
     axis = project(np.array([0.0, h])) - project(np.array([0.0, -h]))
     offset_deg = float(np.degrees(np.arctan2(-axis[0], axis[1])))
     return ObjectTexture(out, oversample, extent), offset_deg, depth
+
+
+def _revolved(img: np.ndarray, tau: float, psi: float, f: float, oversample: int, shade: float) -> tuple[np.ndarray, float]:
+    """The drawing as a solid of revolution about +y, turned by τ about the in-plane line at ψ and seen through a
+    pinhole ``f`` away: a cloud of surface points, the nearest per texture pixel (a depth buffer)."""
+    n = img.shape[0]
+    centre = (n - 1) / 2.0
+    drawn = img < 0.995
+    rows = np.flatnonzero(drawn.any(axis=1))
+    xs = (np.arange(n) - centre) / oversample
+    step = 0.5 / oversample  # surface points twice as dense as the texture's pixels
+    pts, cols, normals = [], [], []
+    radii = {}
+    for r_i in rows:
+        c = np.flatnonzero(drawn[r_i])
+        radii[r_i] = max(abs(xs[c[0]]), abs(xs[c[-1]])) + 0.5 / oversample
+    for r_i, rad in radii.items():
+        k = max(8, int(np.ceil(2 * np.pi * rad / step)))
+        phi = np.linspace(0.0, 2 * np.pi, k, endpoint=False)
+        x, z = rad * np.cos(phi), rad * np.sin(phi)
+        col = np.clip(np.rint(x * oversample + centre).astype(np.intp), 0, n - 1)
+        colour = img[r_i, col]
+        colour = np.where(colour < 0.995, colour, img[r_i, np.flatnonzero(drawn[r_i])].mean())  # no white on the wall
+        for dy in (-0.25, 0.25):  # two rings per texture row: no gaps where the near end is drawn larger
+            y = (r_i + dy - centre) / oversample
+            pts.append(np.column_stack([x, np.full(k, y), z]))
+            cols.append(colour)
+            normals.append(np.column_stack([np.cos(phi), np.zeros(k), np.sin(phi)]))
+    for r_i, sign in ((rows[0], -1.0), (rows[-1], 1.0)):  # the flat ends: discs of the end rows' radius and colour
+        rad, y = radii[r_i], (r_i - centre) / oversample
+        g = np.arange(-rad, rad + step, step)
+        gx, gz = np.meshgrid(g, g)
+        inside = gx * gx + gz * gz <= rad * rad
+        m = int(inside.sum())
+        pts.append(np.column_stack([gx[inside], np.full(m, y), gz[inside]]))
+        cols.append(np.full(m, img[r_i, drawn[r_i]].mean()))
+        normals.append(np.tile([0.0, sign, 0.0], (m, 1)))
+    p = np.concatenate(pts)
+    colour = np.concatenate(cols)
+    nrm = np.concatenate(normals)
+    # the turn about the line l = (−sin ψ, cos ψ, 0): Rodrigues' rotation by τ
+    axis = np.array([-np.sin(psi), np.cos(psi), 0.0])
+    kx = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    rot = np.eye(3) + np.sin(tau) * kx + (1 - np.cos(tau)) * (kx @ kx)
+    # z counts away from the camera; rotating (b along n, z) by +τ sends the +n side away, as the slab does
+    rot = rot.T
+    q = p @ rot.T
+    nq = nrm @ rot.T
+    facing = nq[:, 2] < 0  # a surface element the camera sees faces it (towards −z)
+    q, colour, lit = q[facing], colour[facing], -nq[facing, 2]
+    scale = f / (f + q[:, 2])
+    u = np.rint(q[:, 0] * scale * oversample + centre).astype(np.intp)
+    v = np.rint(q[:, 1] * scale * oversample + centre).astype(np.intp)
+    ok = (u >= 0) & (u < n) & (v >= 0) & (v < n) & (scale > 0)
+    flat = v[ok] * n + u[ok]
+    depth = q[ok, 2]
+    order = np.lexsort((depth, flat))  # per pixel, the nearest first
+    first = np.ones(len(order), dtype=bool)
+    first[1:] = flat[order][1:] != flat[order][:-1]
+    pick = order[first]
+    out = np.ones(n * n, dtype=np.float64)
+    out[flat[pick]] = colour[ok][pick] * (shade + (1 - shade) * lit[ok][pick])
+    return out.reshape(n, n), 2.0 * max(radii.values())
