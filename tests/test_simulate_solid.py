@@ -24,12 +24,13 @@ def test_facing_the_camera_a_solid_is_its_drawing():
     assert np.abs(tex.image - flat.image).max() < 1e-5  # untilted, no wall is in view and the blur is the same
 
 
-def test_far_from_the_camera_a_thin_solid_is_the_orthographic_tilt():
-    tex, offset, _ = solid_texture("pen", 0, tilt_deg=40.0, tilt_axis_deg=30.0, focal_px=1e7)
-    flat, flat_offset, _ = tilt_texture(render_object("pen", 0), 40.0, 30.0)
+def test_far_from_the_camera_a_flat_solid_is_the_orthographic_tilt():
+    tex, offset, _ = solid_texture("mobile_phone", 0, tilt_deg=40.0, tilt_axis_deg=30.0, focal_px=1e7, thickness_px=0.0)
+    flat, flat_offset, _ = tilt_texture(render_object("mobile_phone", 0), 40.0, 30.0)
     assert offset == pytest.approx(flat_offset, abs=1e-4)
-    # the same drawing; only the order of blur and resampling differs
-    assert np.mean(np.abs(tex.image - flat.image)) < 0.01
+    # the same drawing, on the object; only the order of blur and resampling differs
+    on = (tex.image < 0.995) | (flat.image < 0.995)
+    assert np.mean(np.abs(tex.image - flat.image)[on]) < 0.02
 
 
 def test_perspective_draws_the_near_end_larger():
@@ -123,9 +124,24 @@ def test_a_can_is_a_solid_of_revolution_lit_from_the_camera_and_turned_it_shows_
     centre_ratio = np.median(ratio[on & (x < r / 3)[None, :]])
     edge_ratio = np.median(ratio[on & ((x > 0.75 * r) & (x < 0.9 * r))[None, :]])
     assert centre_ratio > edge_ratio + 0.1
-    # turned about the horizontal line by 35°: the length foreshortens and an end disc adds diameter·sin(35°)
-    tilted, _, _ = solid_texture("can", 0, tilt_deg=35.0, tilt_axis_deg=90.0)
-    rows = np.nonzero((tilted.image < 0.9).any(axis=1))[0]
-    drawn = (rows.max() - rows.min()) / 3
-    s, c = np.sin(np.radians(35.0)), np.cos(np.radians(35.0))
-    assert drawn > height * c + 0.5 * diameter * s  # more than the flat drawing's foreshortened length
+    # turned about the horizontal line by 35° (its top away from the camera, as the slab's): the bottom end is
+    # nearer, so drawn wider than the top, and it shows its end, a disc of the end row's grey
+    tilted, _, _ = solid_texture("can", 0, tilt_deg=35.0, tilt_axis_deg=90.0, blur_px=0.0)
+    rows = np.nonzero((tilted.image < 0.995).any(axis=1))[0]
+    lo, hi = rows.min(), rows.max()
+    assert _rows_width(tilted.image, slice(lo + 5, lo + 15)) > 1.1 * _rows_width(tilted.image, slice(hi - 15, hi - 5))
+    end_grey = sharp.image[np.nonzero((sharp.image < 0.995).any(axis=1))[0][0]]
+    end_grey = float(end_grey[end_grey < 0.995].mean())
+    bottom = tilted.image[lo:lo + 12]
+    lit = bottom[bottom < 0.995]
+    assert np.median(np.abs(lit / end_grey - 1.0)) < 0.5  # the cap's grey, lit from the camera at a slant
+
+
+@pytest.mark.parametrize("name", ["bottle", "can", "drinking_glass", "jar", "pen", "marker"])
+def test_a_revolved_solid_has_no_holes_to_see_through(name):
+    from scipy import ndimage
+
+    for tilt, line in [(40.0, 90.0), (-40.0, 90.0), (30.0, 20.0)]:
+        tex, _, _ = solid_texture(name, 0, tilt_deg=tilt, tilt_axis_deg=line, blur_px=0.0)
+        drawn = tex.image < 0.995
+        assert not (ndimage.binary_fill_holes(drawn) & ~drawn).any(), (name, tilt, line)

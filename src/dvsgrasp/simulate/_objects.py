@@ -809,6 +809,10 @@ def solid_texture(
     ------
     ValueError
         As :func:`render_object`; ``|tilt_deg|`` ≥ 80°, ``focal_px`` not positive, or a negative thickness.
+
+    Notes
+    -----
+    Giving ``thickness_px`` draws any class, a revolved one too, as a slab of that depth.
     """
     if not abs(tilt_deg) < 80.0:
         raise ValueError(f"tilt_deg must lie within ±80°, got {tilt_deg}")
@@ -856,7 +860,10 @@ def solid_texture(
     if depth > 0 and st != 0.0:
         side = float(np.clip(side_shade * np.median(img[drawn]), 0.0, 1.0))
         mask = (~drawn).astype(np.float32)  # 0 on the object, 1 around it
-        steps = max(2, int(np.ceil(depth * abs(st) * oversample)) + 1)  # a layer every texture pixel of the walls
+        # a layer every texture pixel of the walls as drawn: the turn shows depth·sin τ of them, the perspective
+        # more (a hole's inner walls), and the near side is magnified
+        reach = 0.5 * max(x1 - x0, y1 - y0)
+        steps = max(2, int(np.ceil(depth * (abs(st) + reach / f) * oversample * f / max(f - reach, 1e-6))) + 1)
         for d in np.linspace(depth, 0.0, steps)[:-1]:  # back to front: the nearer layers cover the farther ones
             out[sample(float(d), mask, 0) < 0.5] = side
     face = sample(0.0, img, 1)
@@ -891,52 +898,78 @@ def _finish(name: str, instance: int, pose: str, out: np.ndarray, oversample: in
 
 def _revolved(img: np.ndarray, tau: float, psi: float, f: float, oversample: int, shade: float) -> tuple[np.ndarray, float]:
     """The drawing as a solid of revolution about +y, turned by τ about the in-plane line at ψ and seen through a
-    pinhole ``f`` away: a cloud of surface points, the nearest per texture pixel (a depth buffer)."""
+    pinhole ``f`` away: a cloud of surface points, the nearest per texture pixel (a depth buffer).
+
+    The profile r(y) is the drawing's half-width per texture row (its outermost drawn pixel's far edge), held over
+    each row and joined to the next by a straight piece, so that a step in radius (a bottle's shoulder, a lid's
+    ledge) is a surface too; the points lie at most half a texture pixel apart along the profile and around it."""
     n = img.shape[0]
     centre = (n - 1) / 2.0
     drawn = img < 0.995
     rows = np.flatnonzero(drawn.any(axis=1))
     xs = (np.arange(n) - centre) / oversample
     step = 0.5 / oversample  # surface points twice as dense as the texture's pixels
-    pts, cols, normals = [], [], []
-    radii = {}
+    radius = np.zeros(n)
+    grey = np.ones(n)
     for r_i in rows:
         c = np.flatnonzero(drawn[r_i])
-        radii[r_i] = max(abs(xs[c[0]]), abs(xs[c[-1]])) + 0.5 / oversample
-    for r_i, rad in radii.items():
-        k = max(8, int(np.ceil(2 * np.pi * rad / step)))
-        phi = np.linspace(0.0, 2 * np.pi, k, endpoint=False)
-        x, z = rad * np.cos(phi), rad * np.sin(phi)
-        col = np.clip(np.rint(x * oversample + centre).astype(np.intp), 0, n - 1)
-        colour = img[r_i, col]
-        colour = np.where(colour < 0.995, colour, img[r_i, np.flatnonzero(drawn[r_i])].mean())  # no white on the wall
-        for dy in (-0.25, 0.25):  # two rings per texture row: no gaps where the near end is drawn larger
-            y = (r_i + dy - centre) / oversample
-            pts.append(np.column_stack([x, np.full(k, y), z]))
-            cols.append(colour)
-            normals.append(np.column_stack([np.cos(phi), np.zeros(k), np.sin(phi)]))
-    for r_i, sign in ((rows[0], -1.0), (rows[-1], 1.0)):  # the flat ends: discs of the end rows' radius and colour
-        rad, y = radii[r_i], (r_i - centre) / oversample
+        radius[r_i] = max(abs(xs[c[0]]), abs(xs[c[-1]])) + 0.5 / oversample
+        grey[r_i] = float(img[r_i, c].mean())
+    # the profile as a polyline (y, r, texture row for the colours): each row held over its own height, the rows
+    # joined where the radius steps; the ends reach the outer edges of the end rows
+    ys, rs, src = [], [], []
+    for r_i in range(rows[0], rows[-1] + 1):
+        y_lo, y_hi = (r_i - 0.5 - centre) / oversample, (r_i + 0.5 - centre) / oversample
+        ys += [y_lo, y_hi]
+        rs += [radius[r_i], radius[r_i]]
+        src += [r_i, r_i]
+    ys, rs, src = np.array(ys), np.array(rs), np.array(src)
+    pts, cols, normals = [], [], []
+    for k in range(len(ys) - 1):
+        dy, dr = ys[k + 1] - ys[k], rs[k + 1] - rs[k]
+        length = float(np.hypot(dy, dr))
+        if length == 0.0:
+            continue
+        m = max(1, int(np.ceil(length / step)))
+        t = (np.arange(m) + 0.5) / m
+        r_t, y_t = rs[k] + t * dr, ys[k] + t * dy
+        r_i = src[k] if dy > 0 else src[k] if rs[k] >= rs[k + 1] else src[k + 1]  # a ledge takes the wider row's grey
+        # the outward normal of the profile piece, in (radial, y): (dy, −dr) / length
+        nr, ny = dy / length, -dr / length
+        for r, y in zip(r_t, y_t):
+            if r <= 0.0:
+                continue
+            kk = max(8, int(np.ceil(2 * np.pi * r / step)))
+            phi = np.linspace(0.0, 2 * np.pi, kk, endpoint=False)
+            x, z = r * np.cos(phi), r * np.sin(phi)
+            col = np.clip(np.rint(x * oversample + centre).astype(np.intp), 0, n - 1)
+            colour = img[r_i, col]
+            pts.append(np.column_stack([x, np.full(kk, y), z]))
+            cols.append(np.where(colour < 0.995, colour, grey[r_i]))  # no white on the wall
+            normals.append(np.column_stack([nr * np.cos(phi), np.full(kk, ny), nr * np.sin(phi)]))
+    for r_i, y, sign in ((rows[0], ys[0], -1.0), (rows[-1], ys[-1], 1.0)):  # the flat ends: discs of the end rows
+        rad = radius[r_i]
         g = np.arange(-rad, rad + step, step)
         gx, gz = np.meshgrid(g, g)
         inside = gx * gx + gz * gz <= rad * rad
         m = int(inside.sum())
         pts.append(np.column_stack([gx[inside], np.full(m, y), gz[inside]]))
-        cols.append(np.full(m, img[r_i, drawn[r_i]].mean()))
+        cols.append(np.full(m, grey[r_i]))
         normals.append(np.tile([0.0, sign, 0.0], (m, 1)))
     p = np.concatenate(pts)
     colour = np.concatenate(cols)
     nrm = np.concatenate(normals)
-    # the turn about the line l = (−sin ψ, cos ψ, 0): Rodrigues' rotation by τ
+    # the turn about the line l = (−sin ψ, cos ψ, 0) (Rodrigues): R(l, τ) brings the +n side (n = (cos ψ, sin ψ, 0))
+    # towards the camera; its transpose sends it away, as the slab's turn does (z counts away from the camera)
     axis = np.array([-np.sin(psi), np.cos(psi), 0.0])
     kx = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    rot = np.eye(3) + np.sin(tau) * kx + (1 - np.cos(tau)) * (kx @ kx)
-    # z counts away from the camera; rotating (b along n, z) by +τ sends the +n side away, as the slab does
-    rot = rot.T
+    rot = (np.eye(3) + np.sin(tau) * kx + (1 - np.cos(tau)) * (kx @ kx)).T
     q = p @ rot.T
     nq = nrm @ rot.T
-    facing = nq[:, 2] < 0  # a surface element the camera sees faces it (towards −z)
-    q, colour, lit = q[facing], colour[facing], -nq[facing, 2]
+    ray = q + np.array([0.0, 0.0, f])  # from the pinhole, f in front of the object's plane, to the point
+    cos_view = -np.einsum("ij,ij->i", nq, ray) / np.linalg.norm(ray, axis=1)
+    facing = cos_view > 0  # a surface element the camera sees faces it
+    q, colour, lit = q[facing], colour[facing], cos_view[facing]
     scale = f / (f + q[:, 2])
     u = np.rint(q[:, 0] * scale * oversample + centre).astype(np.intp)
     v = np.rint(q[:, 1] * scale * oversample + centre).astype(np.intp)
@@ -949,4 +982,4 @@ def _revolved(img: np.ndarray, tau: float, psi: float, f: float, oversample: int
     pick = order[first]
     out = np.ones(n * n, dtype=np.float64)
     out[flat[pick]] = colour[ok][pick] * (shade + (1 - shade) * lit[ok][pick])
-    return out.reshape(n, n), 2.0 * max(radii.values())
+    return out.reshape(n, n), 2.0 * float(radius.max())
