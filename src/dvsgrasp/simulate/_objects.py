@@ -694,12 +694,17 @@ def render_object(
     img = cv.img
     if back and name in _MIRROR_WHEN_TURNED:
         img = img[:, ::-1]
+    return _texture(img, oversample, blur_px, f"{name} instance {instance} {pose}: nothing was drawn")
+
+
+def _texture(img: np.ndarray, oversample: int, blur_px: float, empty: str) -> ObjectTexture:
+    """The optics' blur, then the texture and the extent of what is drawn (``empty``: the error when nothing is)."""
     if blur_px > 0:
         img = ndimage.gaussian_filter(img, blur_px * oversample, mode="constant", cval=1.0)
     img = np.clip(img, 0.0, 1.0).astype(np.float32)
     rows, cols = np.nonzero(img < 0.995)
     if len(rows) == 0:
-        raise ValueError(f"{name} instance {instance} {pose}: nothing was drawn")
+        raise ValueError(empty)
     to_obj = lambda i: (i + 0.5) / oversample - _HALF  # noqa: E731
     extent = (to_obj(cols.min() - 1), to_obj(cols.max() + 1), to_obj(rows.min() - 1), to_obj(rows.max() + 1))
     return ObjectTexture(img, oversample, extent)
@@ -875,14 +880,7 @@ def solid_texture(
 def _finish(name: str, instance: int, pose: str, out: np.ndarray, oversample: int, blur_px: float, tilt_deg: float,
             tilt_axis_deg: float, f: float, h: float, depth: float) -> tuple[ObjectTexture, float, float]:
     """Blur, extent and the image of the grasp axis (the line through the origin along +y, as the pinhole draws it)."""
-    if blur_px > 0:
-        out = ndimage.gaussian_filter(out, blur_px * oversample, mode="constant", cval=1.0)
-    out = np.clip(out, 0.0, 1.0).astype(np.float32)
-    rows, cols = np.nonzero(out < 0.995)
-    if len(rows) == 0:
-        raise ValueError(f"{name} instance {instance} {pose}: nothing left in view after the tilt")
-    to_obj = lambda i: (i + 0.5) / oversample - _HALF  # noqa: E731
-    extent = (to_obj(cols.min() - 1), to_obj(cols.max() + 1), to_obj(rows.min() - 1), to_obj(rows.max() + 1))
+    texture = _texture(out, oversample, blur_px, f"{name} instance {instance} {pose}: nothing left in view after the tilt")
     tau, psi = np.radians(tilt_deg), np.radians(tilt_axis_deg)
     line = np.array([-np.sin(psi), np.cos(psi)])
     across = np.array([np.cos(psi), np.sin(psi)])
@@ -893,7 +891,7 @@ def _finish(name: str, instance: int, pose: str, out: np.ndarray, oversample: in
 
     axis = project(np.array([0.0, h])) - project(np.array([0.0, -h]))
     offset_deg = float(np.degrees(np.arctan2(-axis[0], axis[1])))
-    return ObjectTexture(out, oversample, extent), offset_deg, depth
+    return texture, offset_deg, depth
 
 
 def _revolved(img: np.ndarray, tau: float, psi: float, f: float, oversample: int, shade: float) -> tuple[np.ndarray, float]:
