@@ -1,11 +1,11 @@
 """Compare simulated DVS128 recordings with the real recordings (docs/realism.md).
 
-    python benchmarks/realism.py [--real DIR] [--figure docs/figures/realism_frames.png] [--seed 0] [--scenes]
+    python benchmarks/realism.py [--real DIR] [--figure docs/figures/realism_frames.png] [--seed 0] [--scenes] [--solids]
 
 Prints a Markdown table of per-window measures (10th percentile / median / 90th percentile over
 2000-event windows; see dvsgrasp.simulate._realism) for every real DVS128 recording (the two pens and the five
 BioLab objects), the two DAVIS240C hand recordings, and a sample of simulated recordings (clean; with
-``--scenes`` also cluttered scenes), and saves a side-by-side figure of real and simulated windows. ``--real``
+``--scenes`` also cluttered scenes; with ``--solids`` solids tilted by up to ±30°), and saves a side-by-side figure of real and simulated windows. ``--real``
 defaults to ``DVSGRASP_REAL_DATA`` or ``../shared/data/real``.
 """
 
@@ -19,7 +19,8 @@ import numpy as np
 
 from dvsgrasp import read_events
 from dvsgrasp._defaults import default_real_dir
-from dvsgrasp.simulate import CLASSES, ClutterConfig, MotionConfig, compose_scene, render_object, simulate_recording
+from dvsgrasp.simulate import (CLASSES, ClutterConfig, MotionConfig, compose_scene, render_object, simulate_recording,
+                               solid_texture)
 from dvsgrasp.simulate._realism import window_stats
 
 MEASURES = [
@@ -66,6 +67,7 @@ def main() -> None:
     ap.add_argument("--figure", default=None)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--scenes", action="store_true", help="also a sample of cluttered scenes")
+    ap.add_argument("--solids", action="store_true", help="also a sample of solids tilted by up to ±30° (synth --solid)")
     args = ap.parse_args()
 
     columns: dict[str, dict[str, np.ndarray]] = {}
@@ -109,6 +111,14 @@ def main() -> None:
                 scene_stats.append(window_stats(simulate_recording(c, 0, "front", r, args.seed, motion=m, texture=tex)))
         columns[f"simulated scenes, cluttered ({len(scene_stats)} recordings)"] = _cat(scene_stats)
 
+    if args.solids:
+        solid_stats = []
+        for k, c in enumerate(CLASSES):
+            for r in rots:
+                rng = np.random.default_rng([args.seed, 12, k, int(r) + 90])
+                tex, _, _ = solid_texture(c, 0, "front", args.seed, float(rng.uniform(-30, 30)), float(rng.uniform(-90, 90)))
+                solid_stats.append(window_stats(simulate_recording(c, 0, "front", r, args.seed, texture=tex)))
+        columns[f"simulated solids, tilted ±30° ({len(solid_stats)} recordings)"] = _cat(solid_stats)
     names = list(columns)
     print("| measure (p10 / **median** / p90 over windows) | " + " | ".join(names) + " |")
     print("|---|" + "---|" * len(names))
