@@ -741,7 +741,7 @@ def tilt_texture(texture: ObjectTexture, tilt_deg: float, tilt_axis_deg: float,
     centre = np.array(texture.center)
     offset = centre - inv_vu @ centre
     image = ndimage.affine_transform(texture.image, inv_vu, offset=offset, order=1, mode="constant", cval=1.0)
-    fwd = np.eye(2) - (1.0 - c) * np.outer([nu, nv], [nu, nv])
+    fwd = _foreshortening(tilt_deg, tilt_axis_deg)
 
     def extent(e: tuple[float, float, float, float]) -> tuple[float, float, float, float]:
         x0, x1, y0, y1 = e
@@ -750,13 +750,27 @@ def tilt_texture(texture: ObjectTexture, tilt_deg: float, tilt_axis_deg: float,
 
     out = ObjectTexture(image.astype(np.float32), texture.oversample, extent(texture.extent),
                         None if texture.draw_extent is None else extent(texture.draw_extent))
-    axis = fwd @ np.array([0.0, 1.0])
-    offset_deg = float(np.degrees(np.arctan2(-axis[0], axis[1])))
+    offset_deg = _axis_offset_deg(fwd)
     warped = None
     if mask is not None:
         warped = ndimage.affine_transform(mask.astype(np.uint8), inv_vu, offset=offset, order=0, mode="constant",
                                           cval=0).astype(bool)
     return out, offset_deg, warped
+
+
+def _foreshortening(tilt_deg: float, tilt_axis_deg: float) -> np.ndarray:
+    """The orthographic image of the object's plane turned by ``tilt_deg`` about the line at ``tilt_axis_deg``:
+    ``I − (1 − cos tilt) n nᵀ``, n across the line (object coordinates (x, y))."""
+    c = float(np.cos(np.radians(tilt_deg)))
+    psi = np.radians(tilt_axis_deg)
+    nu, nv = np.cos(psi), np.sin(psi)
+    return np.eye(2) - (1.0 - c) * np.outer([nu, nv], [nu, nv])
+
+
+def _axis_offset_deg(fwd: np.ndarray) -> float:
+    """Where the image of the grasp axis (+y) lies, degrees from +y, counter-clockwise."""
+    axis = fwd @ np.array([0.0, 1.0])
+    return float(np.degrees(np.arctan2(-axis[0], axis[1])))
 
 
 @lru_cache(maxsize=16)
@@ -825,11 +839,14 @@ def solid_texture(
         raise ValueError(f"focal_px must be positive, got {focal_px}")
     sharp = _sharp_render(name, int(instance), pose, int(seed), int(oversample))
     x0, x1, y0, y1 = sharp.extent
+    # a pinhole draws a straight line through the origin where an orthographic camera does: the axis's image is the
+    # flat tilt's
+    offset_deg = _axis_offset_deg(_foreshortening(tilt_deg, tilt_axis_deg))
+    empty = f"{name} instance {instance} {pose}: nothing left in view after the tilt"
     if name in REVOLVED and thickness_px is None:
         out, depth = _revolved(sharp.image, np.radians(tilt_deg), np.radians(tilt_axis_deg), float(focal_px), oversample,
                                shade)
-        return _finish(name, instance, pose, out, oversample, blur_px, tilt_deg, tilt_axis_deg, float(focal_px),
-                       0.25 * (y1 - y0), depth)
+        return _texture(out, oversample, blur_px, empty), offset_deg, depth
     depth = SLAB_THICKNESS.get(name, 0.0) * min(x1 - x0, y1 - y0) if thickness_px is None else float(thickness_px)
     if depth < 0:
         raise ValueError(f"thickness_px must be >= 0, got {thickness_px}")
@@ -846,52 +863,34 @@ def solid_texture(
     alpha = gx * line[0] + gy * line[1]
     beta = gx * across[0] + gy * across[1]
 
-    def sample(layer_depth: float, image: np.ndarray, order: int) -> np.ndarray:
+    den = f * ct - beta * st
+    ok = den > 1e-6 * f  # in front of the vanishing line
+
+    def layer(d: float) -> np.ndarray:
         # a point (a, b) of the face at depth d behind it: in-plane a·line + (b cos τ − d sin τ)·across, depth
         # b sin τ + d cos τ, drawn at f / (f + depth) times its in-plane position; solved for (a, b) per pixel
-        d = layer_depth
-        den = f * ct - beta * st
-        ok = den > 1e-6 * f  # in front of the vanishing line
         b = np.where(ok, (beta * (f + d * ct) + f * d * st) / np.where(ok, den, 1.0), 0.0)
-        scale = f / (f + b * st + d * ct)
-        a = alpha / scale
+        a = alpha / (f / (f + b * st + d * ct))
         px, py = a * line[0] + b * across[0], a * line[1] + b * across[1]
-        coords = np.stack([py * oversample + centre, px * oversample + centre])
-        out = ndimage.map_coordinates(image, coords, order=order, mode="constant", cval=1.0)
-        return np.where(ok, out, 1.0)
+        return np.stack([py * oversample + centre, px * oversample + centre])
+
+    def sample(image: np.ndarray, coords: np.ndarray, order: int) -> np.ndarray:
+        return np.where(ok, ndimage.map_coordinates(image, coords, order=order, mode="constant", cval=1.0), 1.0)
 
     drawn = img < 0.995
+    mask = (~drawn).astype(np.float32)  # 0 on the object, 1 around it
     out = np.ones_like(img)
     if depth > 0 and st != 0.0:
         side = float(np.clip(side_shade * np.median(img[drawn]), 0.0, 1.0))
-        mask = (~drawn).astype(np.float32)  # 0 on the object, 1 around it
         # a layer every texture pixel of the walls as drawn: the turn shows depth·sin τ of them, the perspective
         # more (a hole's inner walls), and the near side is magnified
         reach = 0.5 * max(x1 - x0, y1 - y0)
         steps = max(2, int(np.ceil(depth * (abs(st) + reach / f) * oversample * f / max(f - reach, 1e-6))) + 1)
         for d in np.linspace(depth, 0.0, steps)[:-1]:  # back to front: the nearer layers cover the farther ones
-            out[sample(float(d), mask, 0) < 0.5] = side
-    face = sample(0.0, img, 1)
-    on_face = sample(0.0, (~drawn).astype(np.float32), 0) < 0.5
-    out = np.where(on_face, face, out)
-    return _finish(name, instance, pose, out, oversample, blur_px, tilt_deg, tilt_axis_deg, f, 0.25 * (y1 - y0), depth)
-
-
-def _finish(name: str, instance: int, pose: str, out: np.ndarray, oversample: int, blur_px: float, tilt_deg: float,
-            tilt_axis_deg: float, f: float, h: float, depth: float) -> tuple[ObjectTexture, float, float]:
-    """Blur, extent and the image of the grasp axis (the line through the origin along +y, as the pinhole draws it)."""
-    texture = _texture(out, oversample, blur_px, f"{name} instance {instance} {pose}: nothing left in view after the tilt")
-    tau, psi = np.radians(tilt_deg), np.radians(tilt_axis_deg)
-    line = np.array([-np.sin(psi), np.cos(psi)])
-    across = np.array([np.cos(psi), np.sin(psi)])
-
-    def project(p: np.ndarray) -> np.ndarray:
-        a, b = float(p @ line), float(p @ across)
-        return (a * line + b * np.cos(tau) * across) * f / (f + b * np.sin(tau))
-
-    axis = project(np.array([0.0, h])) - project(np.array([0.0, -h]))
-    offset_deg = float(np.degrees(np.arctan2(-axis[0], axis[1])))
-    return texture, offset_deg, depth
+            out[sample(mask, layer(float(d)), 0) < 0.5] = side
+    front = layer(0.0)
+    out = np.where(sample(mask, front, 0) < 0.5, sample(img, front, 1), out)
+    return _texture(out, oversample, blur_px, empty), offset_deg, depth
 
 
 def _revolved(img: np.ndarray, tau: float, psi: float, f: float, oversample: int, shade: float) -> tuple[np.ndarray, float]:
@@ -931,7 +930,7 @@ def _revolved(img: np.ndarray, tau: float, psi: float, f: float, oversample: int
         m = max(1, int(np.ceil(length / step)))
         t = (np.arange(m) + 0.5) / m
         r_t, y_t = rs[k] + t * dr, ys[k] + t * dy
-        r_i = src[k] if dy > 0 else src[k] if rs[k] >= rs[k + 1] else src[k + 1]  # a ledge takes the wider row's grey
+        r_i = src[k] if dy > 0 or rs[k] >= rs[k + 1] else src[k + 1]  # a ledge takes the wider row's grey
         # the outward normal of the profile piece, in (radial, y): (dy, −dr) / length
         nr, ny = dy / length, -dr / length
         for r, y in zip(r_t, y_t):
