@@ -17,19 +17,16 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
 
 from dvsgrasp.simulate import render_object, simulate_recording, solid_texture, tilt_texture  # noqa: E402
-from dvsgrasp.viz import event_frame_rgb  # noqa: E402
+from dvsgrasp.viz import axis_segment, event_frame_rgb  # noqa: E402
 
 CASES = [("mobile_phone", 40.0, 70.0), ("mobile_phone", 35.0, 90.0), ("remote_controller", 35.0, 0.0),
          ("can", 35.0, 90.0), ("bottle", -30.0, 30.0), ("drinking_glass", 40.0, 80.0)]
 
 
 def _axis(ax, offset_deg: float, centre: float, half: float) -> None:
-    t = np.radians(offset_deg)
-    ax.plot([centre + half * np.sin(t), centre - half * np.sin(t)], [centre - half * np.cos(t), centre + half * np.cos(t)],
-            color="red", lw=0.8)
+    ax.plot(*axis_segment((centre, centre), offset_deg, half), color="red", lw=0.8)
 
 
 def main() -> int:
