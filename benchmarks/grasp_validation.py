@@ -84,9 +84,13 @@ def main() -> int:
         for held in folds:
             m = split_windows(data, "instance", hold_out=held)
             tests = {"pseudo_unseen": data.subset(m["test_unseen"]), "seen": data.subset(m["test_seen"])}
+            # the other benchmark's windows of the same held-out classes and of the same held-out (class, instance)
+            # pairs (not its own split: a build at another distance may have lost an instance's recordings)
+            pairs = set(zip(data.classes[m["test_seen"]], data.instances[m["test_seen"]]))
             for d, other in extra.items():
-                mo = split_windows(other, "instance", hold_out=held)
-                tests.update({f"pseudo_unseen@{d}": other.subset(mo["test_unseen"]), f"seen@{d}": other.subset(mo["test_seen"])})
+                seen_o = np.array([(c, i) in pairs for c, i in zip(other.classes, other.instances)], dtype=bool)
+                tests.update({f"pseudo_unseen@{d}": other.subset(np.isin(other.classes, list(held))),
+                              f"seen@{d}": other.subset(seen_o)})
             train = split_windows(train_data, "instance", hold_out=held)["train"] if args.train_dir else m["train"]
             ceiling.append((len(tests["pseudo_unseen"]), exact_set_ceiling(train_data.classes[train], tests["pseudo_unseen"].classes)))
             probs: dict[str, list[np.ndarray]] = {c: [] for c in tests}

@@ -37,6 +37,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--solid", action="store_true",
                    help="with --tilt: draw each object as a solid seen through a pinhole (perspective; the flat classes' "
                         "side walls), not a flat drawing turned orthographically (docs/simulator.md)")
+    p.add_argument("--size-range", type=float, nargs=2, metavar=("LO", "HI"),
+                   help="vary the viewing distance: each recording's apparent size times a factor drawn log-uniformly "
+                        "in [LO, HI] (e.g. 0.5 2: from twice to half the distance; default: the paper's nearly fixed "
+                        "distance; docs/simulator.md)")
     p.add_argument("--contact-sheet", metavar="PATH", help="also save a PNG with one event frame per class, instance and pose")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_scheduler_arg(p)
@@ -61,6 +65,9 @@ def _run(args: argparse.Namespace) -> int:
     if args.solid and (not args.tilt or args.scene != "clean"):
         print("dvsgrasp: error: --solid needs --tilt DEG > 0 and the clean scene", file=sys.stderr)
         return 2
+    if args.size_range and not 0 < args.size_range[0] <= args.size_range[1] <= 10:
+        print("dvsgrasp: error: --size-range needs 0 < LO <= HI <= 10", file=sys.stderr)
+        return 2
     if os.path.exists(args.out_dir) and not os.path.isdir(args.out_dir):
         print(f"dvsgrasp: error: {args.out_dir}: exists and is not a folder", file=sys.stderr)
         return 1
@@ -78,6 +85,7 @@ def _run(args: argparse.Namespace) -> int:
         scene=args.scene,
         tilt_deg=args.tilt,
         solid=args.solid,
+        size_range=tuple(args.size_range) if args.size_range else None,
     )
     n_events = sum(r["n_events"] for r in rows)
     print(f"wrote {len(rows)} recordings ({n_events} events) and {args.out_dir.rstrip('/')}/manifest.jsonl")

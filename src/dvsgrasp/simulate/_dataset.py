@@ -84,12 +84,18 @@ def _task(args: tuple) -> tuple[list[dict[str, Any]], np.ndarray | None]:
     from ..io import write_events  # imported here: the worker processes import the package lazily
     from ..viz import event_frame_rgb
 
-    out_dir, name, instance, pose, rots, seed, sensor, motion, min_events, preview_rot, scene, clutter, tilt, solid = args
+    (out_dir, name, instance, pose, rots, seed, sensor, motion0, min_events, preview_rot, scene, clutter, tilt, solid,
+     size_range) = args
     texture = _object(name, instance, pose, seed)  # the scenes' renderer caches it too: rendered once per worker
     rows = []
     preview = None
     for rot in rots:
         contents = None
+        size = None
+        motion = motion0
+        if size_range is not None:
+            size = _size_factor(size_range, seed, name, instance, pose, rot)
+            motion = replace(motion0, scale_range=(motion0.scale_range[0] * size, motion0.scale_range[1] * size))
         tilted, axis = None, wrap_angle(rot)
         if scene != "clean" and (scene == "cluttered" or _scene_rng(seed, name, instance, pose, rot).random() < 0.5):
             rng = _scene_rng(seed, name, instance, pose, rot)
@@ -140,8 +146,16 @@ def _task(args: tuple) -> tuple[list[dict[str, Any]], np.ndarray | None]:
             "duration_us": int(rec.meta["duration_us"]),
             **({"scene": contents} if contents is not None else {}),
             **({"tilt": tilted} if tilted is not None else {}),
+            **({"size": round(size, 4)} if size is not None else {}),
         })
     return rows, preview
+
+
+def _size_factor(size_range: tuple[float, float], seed: int, name: str, instance: int, pose: str, rot: float) -> float:
+    """One recording's apparent-size factor, log-uniform in ``size_range`` (a distance ratio: ×2 is half as far),
+    drawn from its own stream so that the other streams, and with them a build without it, are unchanged."""
+    lo, hi = size_range
+    return float(np.exp(_recording_stream(9, seed, name, instance, pose, rot).uniform(np.log(lo), np.log(hi))))
 
 
 def _tilt(texture: ObjectTexture, max_deg: float, seed: int, name: str, instance: int, pose: str, rot: float,
@@ -206,6 +220,7 @@ def build_benchmark(
     clutter: ClutterConfig | None = None,
     tilt_deg: float = 0.0,
     solid: bool = False,
+    size_range: tuple[float, float] | None = None,
 ) -> list[dict[str, Any]]:
     """Simulate the benchmark into ``out_dir`` and write its manifest; return the manifest rows.
 
@@ -253,6 +268,11 @@ def build_benchmark(
         of a flat drawing turned
         orthographically; the same tilt draws. ``tilt`` then also records ``solid``, ``thickness_px`` and
         ``focal_px``. Clean scenes only.
+    size_range : (float, float), optional
+        Vary the viewing distance: each recording's apparent size is the default's times a factor drawn
+        log-uniformly in ``[lo, hi]`` (e.g. ``(0.5, 2.0)``: from twice to half the distance), so a large object
+        reaches past the border as a near one does. The row gains ``size`` (the factor). Default: none (the
+        paper's nearly fixed distance, ``MotionConfig.scale_range``).
 
     Raises
     ------
@@ -276,6 +296,10 @@ def build_benchmark(
         raise ValueError(f"tilt_deg must lie in [0, 80], got {tilt_deg}")
     if solid and (not tilt_deg or scene != "clean"):
         raise ValueError("solid needs tilt_deg > 0 and the clean scene (a scene's drawing is not one solid)")
+    if size_range is not None:
+        size_range = (float(size_range[0]), float(size_range[1]))
+        if not 0.0 < size_range[0] <= size_range[1] <= 10.0:
+            raise ValueError(f"size_range must be (lo, hi) with 0 < lo <= hi <= 10, got {size_range}")
     rots = rotations(rotation_step)
     preview_rot = min(rots, key=abs)
     out = Path(out_dir)
@@ -286,7 +310,8 @@ def build_benchmark(
 
     min_events = min_windows * WINDOW_EVENTS
     tasks = [
-        (str(out), c, i, pose, rots, int(seed), sensor, motion, min_events, preview_rot, scene, clutter, float(tilt_deg), bool(solid))
+        (str(out), c, i, pose, rots, int(seed), sensor, motion, min_events, preview_rot, scene, clutter, float(tilt_deg), bool(solid),
+         size_range)
         for c in classes for i in range(instances) for pose in POSES
     ]  # fmt: skip
     workers = max(1, min(workers or os.cpu_count() or 1, len(tasks)))
@@ -334,6 +359,7 @@ def build_benchmark(
         **({"scene": scene, "clutter": asdict(clutter)} if scene != "clean" else {}),
         **({"tilt_deg": float(tilt_deg)} if tilt_deg else {}),
         **({"solid": True, "focal_px": DEFAULT_FOCAL_PX} if solid else {}),
+        **({"size_range": list(size_range)} if size_range is not None else {}),
     }
     with open(out / "benchmark.json", "w") as f:
         json.dump(info, f, indent=2)
