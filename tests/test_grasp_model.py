@@ -320,3 +320,25 @@ def test_the_grasp_inputs_are_the_same_built_on_two_processes(tiny, tmp_path):
     for name in ("inputs", "classes", "instances", "recordings", "windows", "angle_deg", "reliable"):
         np.testing.assert_array_equal(getattr(serial, name), getattr(pooled, name))
     assert len(serial) > 0
+
+
+@pytest.mark.slow
+def test_train_window_option_and_the_pipeline_warns_on_another_window(tmp_path, capsys):
+    """`dvsgrasp train --window N` trains on N-event windows and says so; a pipeline cutting other windows warns."""
+    import warnings
+
+    from dvsgrasp.cli import main
+    from dvsgrasp.pipeline import Pipeline, PipelineConfig
+
+    root = write_tiny_benchmark(tmp_path / "bench", classes=("bottle", "pen", "spoon"), instances=2, windows=2)
+    assert main(["train", str(root), "--out", str(tmp_path / "m"), "--window", "1000", "--quiet"]) == 0
+    assert "trained 3 heads on 16 windows of 2 classes" in capsys.readouterr().out  # twice the 2000-event count
+    model = load_model(tmp_path / "m")
+    assert model.metadata["input"]["window"] == 1000
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        Pipeline((128, 128), PipelineConfig(n_events=1000), model=model)  # its own window: no warning
+    with pytest.warns(UserWarning, match="trained on 1000-event windows and this pipeline cuts 2000-event"):
+        Pipeline((128, 128), PipelineConfig(), model=model)
+    with pytest.warns(UserWarning, match="trained on 2000-event windows"):
+        Pipeline((128, 128), PipelineConfig(n_events=1000), model=load_model())

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from collections import deque
 from dataclasses import asdict, dataclass, replace
 from typing import Any, Callable, Iterable, Iterator, Sequence
@@ -348,6 +349,13 @@ class Pipeline:
 
             model = load_model()
         self.model = model
+        trained = getattr(model, "metadata", {}).get("input", {}).get("window")
+        if trained is not None and int(trained) != self.config.n_events:
+            # a window of other length is a fainter or denser outline than any the heads were trained on
+            warnings.warn(f"the grasp model was trained on {int(trained)}-event windows and this pipeline cuts "
+                          f"{self.config.n_events}-event windows: its scores and the confidence threshold are not "
+                          f"measured for them (train one with `dvsgrasp train --window {self.config.n_events}`)",
+                          UserWarning, stacklevel=2)
         # the grasp input must be built as the model's training inputs were (size, scale, ROI fraction)
         self.chain = WindowChain(self.sensor_size, self.config.orientation, self.config.noise_filter,
                                  self.config.max_coverage, getattr(model, "input_kwargs", {}))

@@ -33,6 +33,7 @@ def _train(args: argparse.Namespace) -> int:
         progress=not args.quiet,
         arch=arch,
         params=None if args.zoom_log2 is None else {"zoom_log2": args.zoom_log2},
+        window=args.window,
     )
     total = time.perf_counter() - t0
     tr, sp = meta["training"], meta["split"]
@@ -67,6 +68,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--out", type=Path, required=True, metavar="MODEL_DIR", help="model directory to write")
     p.add_argument("--seed", type=int, default=0, help="training seed (default 0); ensemble member k uses seed + k")
     from ..grasp._dataset import ORIENTATIONS
+    from ..windows import DEFAULT_WINDOW
 
     p.add_argument(
         "--orientation",
@@ -96,6 +98,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="also zoom each training input by 2**u, u uniform in ±Z (1: apparent sizes x0.5-x2, the viewing "
         "distance of an approach; default 0, the shipped model's training)",
     )
+    p.add_argument("--window", type=positive_int, default=DEFAULT_WINDOW, metavar="N",
+                   help=f"events per training window (default {DEFAULT_WINDOW}, the paper's); run the model with the same "
+                        "`dvsgrasp run --window N`")
     p.add_argument("--cache", type=Path, default=None, metavar="DIR", help="input cache folder (default DATASET_DIR/cache)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=_train)

@@ -26,6 +26,7 @@ import numpy as np
 from ..errors import DvsGraspError, FormatError
 from ._input import INPUT_SIZE
 from ..taxonomy import UNSEEN_CLASSES, grasp_targets
+from ..windows import DEFAULT_WINDOW
 
 __all__ = ["GraspData", "manifest_sha256", "load_grasp_data", "ORIENTATIONS"]
 
@@ -184,7 +185,7 @@ def _build(
 def load_grasp_data(
     dataset_dir: str | Path,
     orientation: str = "prst",
-    window: int = 2000,
+    window: int = DEFAULT_WINDOW,
     size: int = INPUT_SIZE,
     cache_dir: str | Path | None = None,
     progress: bool = True,

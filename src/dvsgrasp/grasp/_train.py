@@ -34,6 +34,7 @@ from ._dataset import GraspData, load_grasp_data
 from ._model import DEFAULT_ARCH, build_network, export_onnx, network_from_state
 from ._onnx import MODEL_FORMAT, read_metadata
 from ..taxonomy import GRASPS, SEEN_CLASSES, UNSEEN_CLASSES, grasp_targets
+from ..windows import DEFAULT_WINDOW
 
 __all__ = ["PROTOCOLS", "class_folds", "split_windows", "train_network", "train_model", "export_model", "load_network", "DEFAULT_TRAINING"]
 
@@ -327,8 +328,12 @@ def train_model(
     progress: bool = True,
     data: GraspData | None = None,
     scale: str = "sensor",
+    window: int = DEFAULT_WINDOW,
 ) -> dict[str, Any]:
     """Train on a benchmark's seen training split and write a model directory; returns its metadata.
+
+    ``window``: events per window of the training inputs (the paper's 2000; the pipeline that uses the model
+    should cut windows of the same length, and warns where it does not).
 
     The directory gets ``weights.pt``, ``model.onnx``, ``knn.npz`` and ``metadata.json`` (dataset
     manifest hash and seed, split, orientation method, training parameters and time, package version,
@@ -340,7 +345,8 @@ def train_model(
     p = {**DEFAULT_TRAINING, **(params or {})}
     a = {**DEFAULT_ARCH, **(arch or {})}
     if data is None:
-        data = load_grasp_data(dataset_dir, orientation=orientation, size=int(a["size"]), cache_dir=cache_dir, progress=progress, scale=scale)
+        data = load_grasp_data(dataset_dir, orientation=orientation, size=int(a["size"]), cache_dir=cache_dir,
+                               progress=progress, scale=scale, window=window)
     t_inputs = time.perf_counter() - t_start
     masks = split_windows(data, protocol)
     train = data.subset(masks["train"])
@@ -360,7 +366,7 @@ def train_model(
         "package_version": __version__,
         "grasps": list(GRASPS),
         "thresholds": {g: 0.5 for g in GRASPS},
-        "input": {"size": int(a["size"]), "roi_fraction": 0.98, "window": int(data.meta.get("window", 2000)), "orientation": str(data.meta.get("orientation", orientation)), "polarity": "ignored", "scale": str(data.meta.get("scale", scale)), "noise_filter": bool(data.meta.get("noise_filter", True))},
+        "input": {"size": int(a["size"]), "roi_fraction": 0.98, "window": int(data.meta.get("window", DEFAULT_WINDOW)), "orientation": str(data.meta.get("orientation", orientation)), "polarity": "ignored", "scale": str(data.meta.get("scale", scale)), "noise_filter": bool(data.meta.get("noise_filter", True))},
         "arch": {k: (list(v) if isinstance(v, tuple) else v) for k, v in a.items()},
         "training": {
             "seed": int(seed),
