@@ -30,29 +30,42 @@ def _length(path) -> float:
     return float(np.median(lengths))
 
 
-def test_a_size_build_records_each_recordings_factor_and_scales_the_object_by_it(tmp_path):
-    plain = build_benchmark(tmp_path / "plain", **_KW)
+@pytest.fixture(scope="module")
+def plain(tmp_path_factory):
+    """The plain build (no size range) the sized ones are compared with: (folder, manifest rows)."""
+    out = tmp_path_factory.mktemp("plain")
+    return out, build_benchmark(out, **_KW)
+
+
+def test_a_size_build_records_each_recordings_factor_and_scales_the_object_by_it(tmp_path, plain):
+    plain_dir, plain = plain
     sized = build_benchmark(tmp_path / "sized", size_range=(0.5, 2.0), **_KW)
     assert sized == read_manifest(tmp_path / "sized" / "manifest.jsonl")
     assert json.loads((tmp_path / "sized" / "benchmark.json").read_text())["size_range"] == [0.5, 2.0]
-    assert "size_range" not in json.loads((tmp_path / "plain" / "benchmark.json").read_text())
+    assert "size_range" not in json.loads((plain_dir / "benchmark.json").read_text())
     sizes = [r["size"] for r in sized]
     assert all(0.5 <= s <= 2.0 for s in sizes) and len(set(sizes)) == len(sizes)  # one draw per recording
     for p, s in zip(plain, sized):
         assert "size" not in p and s["file"] == p["file"] and s["axis_deg"] == p["axis_deg"]
         if s["size"] < 1.3:  # larger ones may reach past the border, which cuts their length
-            ratio = _length(tmp_path / "sized" / s["file"]) / _length(tmp_path / "plain" / p["file"])
+            ratio = _length(tmp_path / "sized" / s["file"]) / _length(plain_dir / p["file"])
             assert ratio == pytest.approx(s["size"], rel=0.1)
 
 
-def test_a_size_factor_of_one_leaves_every_byte_as_the_plain_build(tmp_path):
-    build_benchmark(tmp_path / "plain", **_KW)
+def test_a_size_factor_of_one_leaves_every_recording_file_as_the_plain_build(tmp_path, plain):
+    plain_dir, _ = plain
     rows = build_benchmark(tmp_path / "one", size_range=(1.0, 1.0), **_KW)
     assert all(r["size"] == 1.0 for r in rows)
     for r in rows:  # the size has its own random stream: the motion and the noise are drawn as before
-        assert (tmp_path / "one" / r["file"]).read_bytes() == (tmp_path / "plain" / r["file"]).read_bytes()
-    with pytest.raises(ValueError):
-        build_benchmark(tmp_path / "bad", size_range=(2.0, 0.5), **_KW)
+        assert (tmp_path / "one" / r["file"]).read_bytes() == (plain_dir / r["file"]).read_bytes()
+
+
+def test_a_size_range_is_refused_when_it_is_not_a_range_or_the_view_is_a_scene(tmp_path):
+    for bad in [(2.0, 0.5), (0.0, 2.0), (0.5, 20.0), (0.5, 1.0, 2.0)]:
+        with pytest.raises(ValueError, match="size_range"):
+            build_benchmark(tmp_path / "bad", size_range=bad, **_KW)
+    with pytest.raises(ValueError, match="clean scene"):  # a scene draws its own distance
+        build_benchmark(tmp_path / "bad", size_range=(0.5, 2.0), scene="mixed", **_KW)
 
 
 def test_synth_size_range_option(tmp_path, capsys):
@@ -64,5 +77,6 @@ def test_synth_size_range_option(tmp_path, capsys):
     rows = read_manifest(out)
     assert len(rows) == 4 and all(0.5 <= r["size"] <= 2.0 for r in rows)
     capsys.readouterr()
-    assert main(["synth", str(tmp_path / "x"), "--size-range", "0", "2", "--no-progress"]) == 2
-    assert "--size-range" in capsys.readouterr().err
+    for bad in (["--size-range", "0", "2"], ["--size-range", "0.5", "2", "--scene", "cluttered"]):
+        assert main(["synth", str(tmp_path / "x"), *bad, "--no-progress"]) == 2
+        assert "--size-range" in capsys.readouterr().err

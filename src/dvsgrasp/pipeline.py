@@ -349,7 +349,7 @@ class Pipeline:
 
             model = load_model()
         self.model = model
-        trained = getattr(model, "metadata", {}).get("input", {}).get("window")
+        trained = (getattr(model, "metadata", None) or {}).get("input", {}).get("window")
         if trained is not None and int(trained) != self.config.n_events:
             # a window of other length is a fainter or denser outline than any the heads were trained on
             warnings.warn(f"the grasp model was trained on {int(trained)}-event windows and this pipeline cuts "

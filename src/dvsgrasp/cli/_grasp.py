@@ -7,7 +7,7 @@ import time
 from pathlib import Path
 
 from ..errors import DvsGraspError
-from ._types import nonnegative_float, positive_int
+from ._types import nonnegative_float, positive_int, window_size
 
 
 def _need_torch() -> None:
@@ -98,7 +98,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="also zoom each training input by 2**u, u uniform in ±Z (1: apparent sizes x0.5-x2, the viewing "
         "distance of an approach; default 0, the shipped model's training)",
     )
-    p.add_argument("--window", type=positive_int, default=DEFAULT_WINDOW, metavar="N",
+    p.add_argument("--window", type=window_size, default=DEFAULT_WINDOW, metavar="N",
                    help=f"events per training window (default {DEFAULT_WINDOW}, the paper's); run the model with the same "
                         "`dvsgrasp run --window N`")
     p.add_argument("--cache", type=Path, default=None, metavar="DIR", help="input cache folder (default DATASET_DIR/cache)")

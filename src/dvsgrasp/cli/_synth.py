@@ -40,7 +40,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--size-range", type=float, nargs=2, metavar=("LO", "HI"),
                    help="vary the viewing distance: each recording's apparent size times a factor drawn log-uniformly "
                         "in [LO, HI] (e.g. 0.5 2: from twice to half the distance; default: the paper's nearly fixed "
-                        "distance; docs/simulator.md)")
+                        "distance; clean scenes only; docs/simulator.md)")
     p.add_argument("--contact-sheet", metavar="PATH", help="also save a PNG with one event frame per class, instance and pose")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_scheduler_arg(p)
@@ -49,6 +49,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from ..simulate import CLASSES, build_benchmark
+    from ..simulate._dataset import MAX_SIZE_FACTOR
 
     if args.classes:
         unknown = [c for c in args.classes if c not in CLASSES]
@@ -65,8 +66,8 @@ def _run(args: argparse.Namespace) -> int:
     if args.solid and (not args.tilt or args.scene != "clean"):
         print("dvsgrasp: error: --solid needs --tilt DEG > 0 and the clean scene", file=sys.stderr)
         return 2
-    if args.size_range and not 0 < args.size_range[0] <= args.size_range[1] <= 10:
-        print("dvsgrasp: error: --size-range needs 0 < LO <= HI <= 10", file=sys.stderr)
+    if args.size_range and (not 0 < args.size_range[0] <= args.size_range[1] <= MAX_SIZE_FACTOR or args.scene != "clean"):
+        print(f"dvsgrasp: error: --size-range needs 0 < LO <= HI <= {MAX_SIZE_FACTOR:g} and the clean scene", file=sys.stderr)
         return 2
     if os.path.exists(args.out_dir) and not os.path.isdir(args.out_dir):
         print(f"dvsgrasp: error: {args.out_dir}: exists and is not a folder", file=sys.stderr)

@@ -207,7 +207,10 @@ def decision_windows(dataset_dir: str | Path, model_dir: str | Path | None = Non
         mine = {r["file"] for r in rows}
         held = [r for r in held if r["file"] in mine]
     rows = held
-    windows = approach_windows(dataset_dir, rows, model_dir, PipelineConfig(), progress, scheduler, workers)
+    # windows as long as the model's training windows (the paper's 2000 for the shipped model)
+    window = worker_model(None if model_dir is None else str(model_dir)).metadata.get("input", {}).get("window")
+    cfg = PipelineConfig() if window is None else PipelineConfig(n_events=int(window))
+    windows = approach_windows(dataset_dir, rows, model_dir, cfg, progress, scheduler, workers)
     return DecisionWindows(tuple(rows), tuple(tuple(w) for w in windows))
 
 

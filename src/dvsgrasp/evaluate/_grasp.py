@@ -24,6 +24,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from ..windows import DEFAULT_WINDOW
 from ..grasp._dataset import GraspData, load_grasp_data
 from ..grasp._knn import KnnGraspModel
 from ..grasp._metrics import calibration_curve, constant_scores, decision_confusion, exact_set_ceiling, grasp_metrics
@@ -225,7 +226,7 @@ def evaluate_grasp(
             dataset_dir, orientation=meta.get("input", {}).get("orientation", "prst"),
             size=cnn.input_size, cache_dir=cache_dir, progress=progress,
             scale=meta.get("input", {}).get("scale", "sensor"), noise_filter=meta.get("input", {}).get("noise_filter", True),
-            scheduler=scheduler, workers=workers,
+            window=int(meta.get("input", {}).get("window", DEFAULT_WINDOW)), scheduler=scheduler, workers=workers,
         )
     return write_grasp_report(grasp_scores(data, model_dir, ks), report_dir)
 

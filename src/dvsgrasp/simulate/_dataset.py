@@ -39,6 +39,8 @@ __all__ = ["build_benchmark", "rotations", "read_manifest", "MANIFEST_FIELDS", "
            "WINDOW_EVENTS", "TARGET_SUFFIX"]
 
 MANIFEST = "manifest.jsonl"
+#: The largest apparent-size factor ``size_range`` takes (×10: a tenth of the distance; the object fills the view).
+MAX_SIZE_FACTOR = 10.0
 #: The paper's constant event window, used to size each recording (≥ ``min_windows`` full windows).
 WINDOW_EVENTS = DEFAULT_WINDOW
 
@@ -95,7 +97,7 @@ def _task(args: tuple) -> tuple[list[dict[str, Any]], np.ndarray | None]:
         motion = motion0
         if size_range is not None:
             size = _size_factor(size_range, seed, name, instance, pose, rot)
-            motion = replace(motion0, scale_range=(motion0.scale_range[0] * size, motion0.scale_range[1] * size))
+            motion = _scaled(motion0, size)
         tilted, axis = None, wrap_angle(rot)
         if scene != "clean" and (scene == "cluttered" or _scene_rng(seed, name, instance, pose, rot).random() < 0.5):
             rng = _scene_rng(seed, name, instance, pose, rot)
@@ -104,8 +106,7 @@ def _task(args: tuple) -> tuple[list[dict[str, Any]], np.ndarray | None]:
             if tilt:
                 tilted, tex, off, target = _tilt(tex, tilt, seed, name, instance, pose, rot, target)
                 axis = wrap_angle(rot + off)
-            k = contents["scale"]  # the scene's distance scales the wrist's range of distances
-            m = replace(motion, scale_range=(motion.scale_range[0] * k, motion.scale_range[1] * k))
+            m = _scaled(motion, contents["scale"])  # the scene's distance scales the wrist's range of distances
             rec = simulate_recording(name, instance, pose, rot, seed, min_events=min_events, sensor=sensor,
                                      motion=m, texture=tex, target_mask=target)
             on = rec.meta.pop("target_events")
@@ -149,6 +150,11 @@ def _task(args: tuple) -> tuple[list[dict[str, Any]], np.ndarray | None]:
             **({"size": round(size, 4)} if size is not None else {}),
         })
     return rows, preview
+
+
+def _scaled(motion: MotionConfig, k: float) -> MotionConfig:
+    """``motion`` seen from 1/k of its distance: its range of initial scales times k."""
+    return replace(motion, scale_range=(motion.scale_range[0] * k, motion.scale_range[1] * k))
 
 
 def _size_factor(size_range: tuple[float, float], seed: int, name: str, instance: int, pose: str, rot: float) -> float:
@@ -272,7 +278,7 @@ def build_benchmark(
         Vary the viewing distance: each recording's apparent size is the default's times a factor drawn
         log-uniformly in ``[lo, hi]`` (e.g. ``(0.5, 2.0)``: from twice to half the distance), so a large object
         reaches past the border as a near one does. The row gains ``size`` (the factor). Default: none (the
-        paper's nearly fixed distance, ``MotionConfig.scale_range``).
+        paper's nearly fixed distance, ``MotionConfig.scale_range``). Clean scenes only.
 
     Raises
     ------
@@ -297,9 +303,12 @@ def build_benchmark(
     if solid and (not tilt_deg or scene != "clean"):
         raise ValueError("solid needs tilt_deg > 0 and the clean scene (a scene's drawing is not one solid)")
     if size_range is not None:
+        if len(size_range) != 2 or not 0.0 < float(size_range[0]) <= float(size_range[1]) <= MAX_SIZE_FACTOR:
+            raise ValueError(f"size_range must be (lo, hi) with 0 < lo <= hi <= {MAX_SIZE_FACTOR:g}, got {size_range}")
+        if scene != "clean":
+            raise ValueError("size_range needs the clean scene (a scene draws its own distance, and its canvas covers "
+                             "the view only at that distance)")
         size_range = (float(size_range[0]), float(size_range[1]))
-        if not 0.0 < size_range[0] <= size_range[1] <= 10.0:
-            raise ValueError(f"size_range must be (lo, hi) with 0 < lo <= hi <= 10, got {size_range}")
     rots = rotations(rotation_step)
     preview_rot = min(rots, key=abs)
     out = Path(out_dir)
