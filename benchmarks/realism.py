@@ -1,11 +1,13 @@
 """Compare simulated DVS128 recordings with the real recordings (docs/realism.md).
 
     python benchmarks/realism.py [--real DIR] [--figure docs/figures/realism_frames.png] [--seed 0] [--scenes] [--solids]
+        [--slow]
 
 Prints a Markdown table of per-window measures (10th percentile / median / 90th percentile over
 2000-event windows; see dvsgrasp.simulate._realism) for every real DVS128 recording (the two pens and the five
 BioLab objects), the two DAVIS240C hand recordings, and a sample of simulated recordings (clean; with
-``--scenes`` also cluttered scenes; with ``--solids`` solids tilted by up to ±30°), and saves a side-by-side figure of real and simulated windows. ``--real``
+``--scenes`` also cluttered scenes; with ``--solids`` solids tilted by up to ±30°; with ``--slow`` recordings of a
+slow hand, ``synth --speed-range 0.05 0.3``), and saves a side-by-side figure of real and simulated windows. ``--real``
 defaults to ``DVSGRASP_REAL_DATA`` or ``../shared/data/real``.
 """
 
@@ -68,6 +70,7 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--scenes", action="store_true", help="also a sample of cluttered scenes")
     ap.add_argument("--solids", action="store_true", help="also a sample of solids tilted by up to ±30° (synth --solid)")
+    ap.add_argument("--slow", action="store_true", help="also a sample of slow hands (synth --speed-range 0.05 0.3)")
     args = ap.parse_args()
 
     columns: dict[str, dict[str, np.ndarray]] = {}
@@ -119,6 +122,15 @@ def main() -> None:
                 tex, _, _ = solid_texture(c, 0, "front", args.seed, float(rng.uniform(-30, 30)), float(rng.uniform(-90, 90)))
                 solid_stats.append(window_stats(simulate_recording(c, 0, "front", r, args.seed, texture=tex)))
         columns[f"simulated solids, tilted ±30° ({len(solid_stats)} recordings)"] = _cat(solid_stats)
+    if args.slow:
+        slow_stats = []
+        for k, c in enumerate(CLASSES):
+            for r in rots:
+                rng = np.random.default_rng([args.seed, 13, k, int(r) + 90])
+                m = MotionConfig()
+                m = replace(m, speed_px_s=m.speed_px_s * float(np.exp(rng.uniform(np.log(0.05), np.log(0.3)))))
+                slow_stats.append(window_stats(simulate_recording(c, 0, "front", r, args.seed, motion=m)))
+        columns[f"simulated, slow hand ×0.05–×0.3 ({len(slow_stats)} recordings)"] = _cat(slow_stats)
     names = list(columns)
     print("| measure (p10 / **median** / p90 over windows) | " + " | ".join(names) + " |")
     print("|---|" + "---|" * len(names))

@@ -41,6 +41,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="vary the viewing distance: each recording's apparent size times a factor drawn log-uniformly "
                         "in [LO, HI] (e.g. 0.5 2: from twice to half the distance; default: the paper's nearly fixed "
                         "distance; clean scenes only; docs/simulator.md)")
+    p.add_argument("--speed-range", type=float, nargs=2, metavar=("LO", "HI"),
+                   help="vary the hand's speed: each recording's sway speed (140 px/s) times a factor drawn "
+                        "log-uniformly in [LO, HI] (e.g. 0.05 0.3: slow, long, noisy windows like the real BioLab "
+                        "recordings; default: a hand in motion; docs/simulator.md)")
     p.add_argument("--contact-sheet", metavar="PATH", help="also save a PNG with one event frame per class, instance and pose")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_scheduler_arg(p)
@@ -49,7 +53,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from ..simulate import CLASSES, build_benchmark
-    from ..simulate._dataset import MAX_SIZE_FACTOR
+    from ..simulate._dataset import MAX_SIZE_FACTOR, SPEED_FACTOR_LIMITS
 
     if args.classes:
         unknown = [c for c in args.classes if c not in CLASSES]
@@ -69,6 +73,10 @@ def _run(args: argparse.Namespace) -> int:
     if args.size_range and (not 0 < args.size_range[0] <= args.size_range[1] <= MAX_SIZE_FACTOR or args.scene != "clean"):
         print(f"dvsgrasp: error: --size-range needs 0 < LO <= HI <= {MAX_SIZE_FACTOR:g} and the clean scene", file=sys.stderr)
         return 2
+    lo, hi = SPEED_FACTOR_LIMITS
+    if args.speed_range and not lo <= args.speed_range[0] <= args.speed_range[1] <= hi:
+        print(f"dvsgrasp: error: --speed-range needs {lo:g} <= LO <= HI <= {hi:g}", file=sys.stderr)
+        return 2
     if os.path.exists(args.out_dir) and not os.path.isdir(args.out_dir):
         print(f"dvsgrasp: error: {args.out_dir}: exists and is not a folder", file=sys.stderr)
         return 1
@@ -87,6 +95,7 @@ def _run(args: argparse.Namespace) -> int:
         tilt_deg=args.tilt,
         solid=args.solid,
         size_range=tuple(args.size_range) if args.size_range else None,
+        speed_range=tuple(args.speed_range) if args.speed_range else None,
     )
     n_events = sum(r["n_events"] for r in rows)
     print(f"wrote {len(rows)} recordings ({n_events} events) and {args.out_dir.rstrip('/')}/manifest.jsonl")

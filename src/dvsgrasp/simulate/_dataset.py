@@ -41,6 +41,9 @@ __all__ = ["build_benchmark", "rotations", "read_manifest", "MANIFEST_FIELDS", "
 MANIFEST = "manifest.jsonl"
 #: The largest apparent-size factor ``size_range`` takes (×10: a tenth of the distance; the object fills the view).
 MAX_SIZE_FACTOR = 10.0
+#: The range of hand-speed factors ``speed_range`` accepts: ×0.01 (1.4 px/s, far slower than any real approach)
+#: to ×10 (1 400 px/s r.m.s.: faster than the 1 kHz frames can render without skipping pixels).
+SPEED_FACTOR_LIMITS = (0.01, 10.0)
 #: The paper's constant event window, used to size each recording (≥ ``min_windows`` full windows).
 WINDOW_EVENTS = DEFAULT_WINDOW
 
@@ -87,17 +90,20 @@ def _task(args: tuple) -> tuple[list[dict[str, Any]], np.ndarray | None]:
     from ..viz import event_frame_rgb
 
     (out_dir, name, instance, pose, rots, seed, sensor, motion0, min_events, preview_rot, scene, clutter, tilt, solid,
-     size_range) = args
+     size_range, speed_range) = args
     texture = _object(name, instance, pose, seed)  # the scenes' renderer caches it too: rendered once per worker
     rows = []
     preview = None
     for rot in rots:
         contents = None
-        size = None
+        size = speed = None
         motion = motion0
         if size_range is not None:
-            size = _size_factor(size_range, seed, name, instance, pose, rot)
-            motion = _scaled(motion0, size)
+            size = _log_uniform(9, size_range, seed, name, instance, pose, rot)
+            motion = _scaled(motion, size)
+        if speed_range is not None:
+            speed = _log_uniform(10, speed_range, seed, name, instance, pose, rot)
+            motion = replace(motion, speed_px_s=motion.speed_px_s * speed)
         tilted, axis = None, wrap_angle(rot)
         if scene != "clean" and (scene == "cluttered" or _scene_rng(seed, name, instance, pose, rot).random() < 0.5):
             rng = _scene_rng(seed, name, instance, pose, rot)
@@ -148,6 +154,7 @@ def _task(args: tuple) -> tuple[list[dict[str, Any]], np.ndarray | None]:
             **({"scene": contents} if contents is not None else {}),
             **({"tilt": tilted} if tilted is not None else {}),
             **({"size": round(size, 4)} if size is not None else {}),
+            **({"speed": round(speed, 4)} if speed is not None else {}),
         })
     return rows, preview
 
@@ -157,11 +164,13 @@ def _scaled(motion: MotionConfig, k: float) -> MotionConfig:
     return replace(motion, scale_range=(motion.scale_range[0] * k, motion.scale_range[1] * k))
 
 
-def _size_factor(size_range: tuple[float, float], seed: int, name: str, instance: int, pose: str, rot: float) -> float:
-    """One recording's apparent-size factor, log-uniform in ``size_range`` (a distance ratio: ×2 is half as far),
-    drawn from its own stream so that the other streams, and with them a build without it, are unchanged."""
-    lo, hi = size_range
-    return float(np.exp(_recording_stream(9, seed, name, instance, pose, rot).uniform(np.log(lo), np.log(hi))))
+def _log_uniform(stream: int, bounds: tuple[float, float], seed: int, name: str, instance: int, pose: str,
+                 rot: float) -> float:
+    """One recording's factor, log-uniform in ``bounds``, drawn from random stream ``stream`` of its own, so that
+    the other streams, and with them a build without it, are unchanged: 9 the apparent size (a distance ratio: ×2
+    is half as far), 10 the hand's speed."""
+    lo, hi = bounds
+    return float(np.exp(_recording_stream(stream, seed, name, instance, pose, rot).uniform(np.log(lo), np.log(hi))))
 
 
 def _tilt(texture: ObjectTexture, max_deg: float, seed: int, name: str, instance: int, pose: str, rot: float,
@@ -227,6 +236,7 @@ def build_benchmark(
     tilt_deg: float = 0.0,
     solid: bool = False,
     size_range: tuple[float, float] | None = None,
+    speed_range: tuple[float, float] | None = None,
 ) -> list[dict[str, Any]]:
     """Simulate the benchmark into ``out_dir`` and write its manifest; return the manifest rows.
 
@@ -279,6 +289,13 @@ def build_benchmark(
         log-uniformly in ``[lo, hi]`` (e.g. ``(0.5, 2.0)``: from twice to half the distance), so a large object
         reaches past the border as a near one does. The row gains ``size`` (the factor). Default: none (the
         paper's nearly fixed distance, ``MotionConfig.scale_range``). Clean scenes only.
+    speed_range : (float, float), optional
+        Vary the hand's speed: each recording's sway speed (``MotionConfig.speed_px_s``, 140 px/s r.m.s.) times a
+        factor drawn log-uniformly in ``[lo, hi]``. Slow hands make long windows whose edges pass a pixel rarely,
+        so many signal events lack a recent neighbour and the noise weighs more: ``(0.05, 0.3)`` gives windows of
+        80–270 ms like the real BioLab DVS128 recordings (docs/realism.md). The tremor and the wrist's wobble
+        are unchanged. The row gains ``speed`` (the factor). Default: none (140 px/s, a hand in motion). Any
+        scene.
 
     Raises
     ------
@@ -309,6 +326,11 @@ def build_benchmark(
             raise ValueError("size_range needs the clean scene (a scene draws its own distance, and its canvas covers "
                              "the view only at that distance)")
         size_range = (float(size_range[0]), float(size_range[1]))
+    if speed_range is not None:
+        lo, hi = SPEED_FACTOR_LIMITS
+        if len(speed_range) != 2 or not lo <= float(speed_range[0]) <= float(speed_range[1]) <= hi:
+            raise ValueError(f"speed_range must be (lo, hi) with {lo:g} <= lo <= hi <= {hi:g}, got {speed_range}")
+        speed_range = (float(speed_range[0]), float(speed_range[1]))
     rots = rotations(rotation_step)
     preview_rot = min(rots, key=abs)
     out = Path(out_dir)
@@ -320,7 +342,7 @@ def build_benchmark(
     min_events = min_windows * WINDOW_EVENTS
     tasks = [
         (str(out), c, i, pose, rots, int(seed), sensor, motion, min_events, preview_rot, scene, clutter, float(tilt_deg), bool(solid),
-         size_range)
+         size_range, speed_range)
         for c in classes for i in range(instances) for pose in POSES
     ]  # fmt: skip
     workers = max(1, min(workers or os.cpu_count() or 1, len(tasks)))
@@ -369,6 +391,7 @@ def build_benchmark(
         **({"tilt_deg": float(tilt_deg)} if tilt_deg else {}),
         **({"solid": True, "focal_px": DEFAULT_FOCAL_PX} if solid else {}),
         **({"size_range": list(size_range)} if size_range is not None else {}),
+        **({"speed_range": list(speed_range)} if speed_range is not None else {}),
     }
     with open(out / "benchmark.json", "w") as f:
         json.dump(info, f, indent=2)

@@ -1,4 +1,5 @@
-"""Viewing distance varied per recording (dvsgrasp synth --size-range): the size factor and what it changes."""
+"""Viewing distance and hand speed varied per recording (dvsgrasp synth --size-range, --speed-range): the factors
+and what they change."""
 
 from __future__ import annotations
 
@@ -80,3 +81,48 @@ def test_synth_size_range_option(tmp_path, capsys):
     for bad in (["--size-range", "0", "2"], ["--size-range", "0.5", "2", "--scene", "cluttered"]):
         assert main(["synth", str(tmp_path / "x"), *bad, "--no-progress"]) == 2
         assert "--size-range" in capsys.readouterr().err
+
+
+def _window_ms(path) -> float:
+    """The median time span (ms) of a recording's 2000-event windows."""
+    t = read_events(path).events["t"]
+    n = len(t) // 2000
+    return float(np.median([(t[2000 * k + 1999] - t[2000 * k]) / 1e3 for k in range(n)]))
+
+
+def test_a_speed_build_records_each_recordings_factor_and_slower_hands_make_longer_windows(tmp_path, plain):
+    plain_dir, plain = plain
+    slow = build_benchmark(tmp_path / "slow", speed_range=(0.05, 0.3), **_KW)
+    assert slow == read_manifest(tmp_path / "slow" / "manifest.jsonl")
+    assert json.loads((tmp_path / "slow" / "benchmark.json").read_text())["speed_range"] == [0.05, 0.3]
+    assert "speed_range" not in json.loads((plain_dir / "benchmark.json").read_text())
+    speeds = [r["speed"] for r in slow]
+    assert all(0.05 <= s <= 0.3 for s in speeds) and len(set(speeds)) == len(speeds)  # one draw per recording
+    for p, s in zip(plain, slow):
+        assert "speed" not in p and s["file"] == p["file"] and s["axis_deg"] == p["axis_deg"]
+        # a hand 3-20 times slower sweeps the edges 3-20 times more slowly: windows last at least twice as long
+        assert _window_ms(tmp_path / "slow" / s["file"]) > 2.0 * _window_ms(plain_dir / p["file"])
+
+
+def test_a_speed_factor_of_one_leaves_every_recording_file_as_the_plain_build(tmp_path, plain):
+    plain_dir, _ = plain
+    rows = build_benchmark(tmp_path / "one", speed_range=(1.0, 1.0), **_KW)
+    assert all(r["speed"] == 1.0 for r in rows)
+    for r in rows:  # the speed has its own random stream
+        assert (tmp_path / "one" / r["file"]).read_bytes() == (plain_dir / r["file"]).read_bytes()
+
+
+def test_a_speed_range_is_refused_when_it_is_not_a_range_and_the_cli_takes_it(tmp_path, capsys):
+    for bad in [(0.3, 0.05), (0.0, 1.0), (0.5, 20.0), (0.5,)]:
+        with pytest.raises(ValueError, match="speed_range"):
+            build_benchmark(tmp_path / "bad", speed_range=bad, **_KW)
+    from dvsgrasp.cli import main
+
+    out = tmp_path / "s"
+    assert main(["synth", str(out), "--classes", "pen", "--instances", "1", "--rotation-step", "180",
+                 "--no-progress", "--workers", "1", "--speed-range", "0.5", "2", "--scene", "mixed"]) == 0
+    rows = read_manifest(out)
+    assert len(rows) == 4 and all(0.5 <= r["speed"] <= 2.0 for r in rows)
+    capsys.readouterr()
+    assert main(["synth", str(tmp_path / "x"), "--speed-range", "0", "2", "--no-progress"]) == 2
+    assert "--speed-range" in capsys.readouterr().err
