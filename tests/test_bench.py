@@ -18,7 +18,8 @@ def test_reference_loop_filter_agrees_with_the_vectorised_one_across_batches():
     fast = BackgroundActivityFilter((128, 128), dt_us=2000)
     last = np.full((130, 130), np.iinfo(np.int64).min // 2, dtype=np.int64)
     for lo, hi in ((0, 1000), (1000, 1001), (1001, 3000)):
-        np.testing.assert_array_equal(fast.mask(ev[lo:hi]), ba_filter_loop(ev[lo:hi], last, 2000))
+        # at the batch's support time (2 ms, or a tenth of a longer batch's span)
+        np.testing.assert_array_equal(fast.mask(ev[lo:hi]), ba_filter_loop(ev[lo:hi], last, fast.support_us(ev[lo:hi])))
 
 
 def test_bench_reports_startup_and_keeps_a_history_line_per_run(tmp_path):

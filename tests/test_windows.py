@@ -21,9 +21,10 @@ def _random_events(n=5000, w=32, h=24, seed=0, t_max=200_000):
     return make_events(np.sort(rng.integers(0, t_max, n)), rng.integers(0, w, n), rng.integers(0, h, n), rng.integers(0, 2, n))
 
 
-def _ba_loop(ev, w, h, dt):
-    """The per-event loop of jAER's BackgroundActivityFilter: stamp the 8 neighbours, check your own cell."""
-    last = np.full((h + 2, w + 2), -(10**15), dtype=np.int64)
+def _ba_loop(ev, w, h, dt, last=None):
+    """The per-event loop of jAER's BackgroundActivityFilter: stamp the 8 neighbours, check your own cell.
+    ``last`` (updated in place) carries the memory from one batch to the next."""
+    last = np.full((h + 2, w + 2), -(10**15), dtype=np.int64) if last is None else last
     keep = np.zeros(len(ev), dtype=bool)
     for i, (t, x, y) in enumerate(zip(ev["t"].tolist(), ev["x"].tolist(), ev["y"].tolist())):
         keep[i] = t - last[y + 1, x + 1] <= dt
@@ -64,11 +65,32 @@ def test_background_activity_filter_matches_the_per_event_loop(dt):
 def test_streaming_filter_equals_filtering_the_whole_stream():
     ev = _random_events(n=7000, seed=3)
     whole = background_activity_filter(ev, (32, 24), 3000, return_mask=True)
-    f = BackgroundActivityFilter((32, 24), 3000)
+    f = BackgroundActivityFilter((32, 24), 3000, span_share=None)  # a fixed support time
     parts = np.concatenate([f.mask(w) for _, w in count_windows(ev, 999, partial=True)])
     assert np.array_equal(parts, whole)
     f.reset()
     assert np.array_equal(f.mask(ev), whole)
+
+
+def test_a_slow_window_gets_a_longer_support_time_and_the_loops_answer_at_it():
+    f = BackgroundActivityFilter((32, 24))  # the defaults: 10 ms, or a tenth of a window's span, at most 100 ms
+    span = lambda us: make_events([0, us], [0, 1], [0, 0], [1, 1])  # noqa: E731
+    assert [f.support_us(span(us)) for us in (20_000, 100_000, 300_000, 2_000_000)] == [10_000, 10_000, 30_000, 100_000]
+    assert BackgroundActivityFilter((32, 24), span_share=None).support_us(span(300_000)) == 10_000
+    # a stream of windows of 2000 events over 60 to 400 ms: the memory spans them, each at its own support time
+    ev = _random_events(n=8000, seed=5, t_max=1_000_000)
+    ev["t"][4000:] += 200_000  # a slow part after a fast one
+    f.reset()
+    last = np.full((26, 34), -(10**15), dtype=np.int64)
+    for _, w in count_windows(ev, 2000):
+        dt = f.support_us(w)
+        assert np.array_equal(f.mask(w), _ba_loop(w, 32, 24, dt, last))
+    # more signal survives the longer support time than the fixed 10 ms keeps
+    fixed = BackgroundActivityFilter((32, 24), span_share=None)
+    f.reset()
+    assert sum(f.mask(w).sum() for _, w in count_windows(ev, 2000)) > sum(fixed.mask(w).sum() for _, w in count_windows(ev, 2000))
+    with pytest.raises(ValueError):
+        BackgroundActivityFilter((32, 24), 20_000, max_dt_us=10_000)
 
 
 def test_filter_drops_isolated_events_keeps_supported_ones_and_never_wraps_rows():

@@ -163,7 +163,7 @@ def _stage_times(ws: BenchWindows, model: Any, repeat: int, reference: bool) -> 
     if reference:
         last = np.full((size[1] + 2, size[0] + 2), np.iinfo(np.int64).min // 2, dtype=np.int64)
         sub = ws.raw[: max(3, len(ws.raw) // 4)]
-        times["ba_filter_loop"] = time_per_item(lambda w: ba_filter_loop(w, last, ba.dt_us), sub, 1)
+        times["ba_filter_loop"] = time_per_item(lambda w: ba_filter_loop(w, last, ba.support_us(w)), sub, 1)
         sub_used = used[: len(sub)]
         times["orientation_straightforward"] = time_per_item(straightforward_prst, sub_used, 1)
         # the reference chain: loop filter, plain orientation, then the same grasp stages

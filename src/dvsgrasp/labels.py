@@ -353,7 +353,9 @@ def propose_labels(recording: Recording, n_events: int = 2000) -> list[WindowLab
     """
     from .windows import BackgroundActivityFilter, count_windows
 
-    ba = BackgroundActivityFilter(recording.sensor_size)
+    # the fixed 10 ms support the committed proposals were made with: a correction file ("use 12 pca") means what it
+    # meant only while the proposals are reproduced exactly
+    ba = BackgroundActivityFilter(recording.sensor_size, span_share=None)
     return [_propose_window(k, w, ba(w), recording.sensor_size) for k, w in count_windows(recording.events, n_events)]
 
 

@@ -38,6 +38,8 @@ __all__ = [
     "drop_pixels",
     "DEFAULT_WINDOW",
     "DEFAULT_BA_DT_US",
+    "DEFAULT_BA_SPAN_SHARE",
+    "DEFAULT_BA_MAX_DT_US",
 ]
 
 #: The paper's temporal ROI: 2000 events per window.
@@ -45,6 +47,13 @@ DEFAULT_WINDOW = 2000
 
 #: Default support time of the background-activity filter (µs); see docs/orientation.md for the evidence.
 DEFAULT_BA_DT_US = 10_000
+#: The streaming filter's support time grows with a slow window: at least this share of the window's time span
+#: (ours; a window of 2000 events that lasts 300 ms gets 30 ms), chosen on the seen classes of a fast and a slow
+#: benchmark and the development real recordings (docs/orientation.md). A window shorter than
+#: ``DEFAULT_BA_DT_US / DEFAULT_BA_SPAN_SHARE`` (100 ms) keeps the fixed support time.
+DEFAULT_BA_SPAN_SHARE = 0.1
+#: ... and at most this (µs).
+DEFAULT_BA_MAX_DT_US = 100_000
 
 # A timestamp older than any real one: a pixel that never fired supports nothing.
 _NEVER = np.iinfo(np.int64).min // 4
@@ -125,17 +134,26 @@ def time_windows(
 
 
 class BackgroundActivityFilter:
-    """Streaming background-activity filter: an event passes when one of its 8 neighbours fired within ``dt_us``.
+    """Streaming background-activity filter: an event passes when one of its 8 neighbours fired within the support
+    time before it.
 
     The memory (the last timestamp of every pixel) spans calls, so feeding a stream window by window gives the
-    same result as filtering it whole — the form the pipeline uses.
+    same result as filtering it whole at the same support time — the form the pipeline uses.
 
     Parameters
     ----------
     sensor_size : (width, height)
     dt_us : int
         Support time in µs: an event at time t passes if a neighbour (not the pixel itself) fired in
-        ``[t - dt_us, t]`` before it in the stream.
+        ``[t - dt_us, t]`` before it in the stream. With ``span_share`` it is the shortest support time.
+    span_share : float or None
+        Ours: each batch's support time is ``max(dt_us, span_share × the batch's time span)``, at most
+        ``max_dt_us`` (default :data:`DEFAULT_BA_SPAN_SHARE`: a 2000-event window that lasts 300 ms gets 30 ms).
+        A slowly moving edge passes a pixel rarely, so in a slow window a fixed 10 ms drops signal with the noise
+        (the BioLab DVS128 recordings lose half their events to it, docs/realism.md). Then the result depends on
+        how the stream is cut into batches: feed it the windows. None: always ``dt_us`` (jAER's filter).
+    max_dt_us : int
+        The longest support time ``span_share`` may give.
 
     Notes
     -----
@@ -143,20 +161,25 @@ class BackgroundActivityFilter:
     checks the event's own cell) and dv-processing's ``BackgroundActivityNoiseFilter``: the pixel's own past
     events give no support, so a hot pixel alone does not pass itself. The implementation is vectorised (one
     stable radix sort of 9 records per event and a running maximum) and gives exactly the per-event loop's
-    answer.
+    answer at the batch's support time (:meth:`support_us`).
     """
 
     # neighbour offsets (dy, dx), the pixel itself excluded
     _OFFSETS = ((-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1))
 
-    def __init__(self, sensor_size: tuple[int, int], dt_us: int = DEFAULT_BA_DT_US) -> None:
+    def __init__(self, sensor_size: tuple[int, int], dt_us: int = DEFAULT_BA_DT_US,
+                 span_share: float | None = DEFAULT_BA_SPAN_SHARE, max_dt_us: int = DEFAULT_BA_MAX_DT_US) -> None:
         w, h = (int(v) for v in sensor_size)
         if w < 1 or h < 1:
             raise ValueError(f"sensor_size must be positive, got {sensor_size}")
         if dt_us < 0:
             raise ValueError(f"dt_us must be >= 0, got {dt_us}")
+        if span_share is not None and not (span_share >= 0 and max_dt_us >= dt_us):
+            raise ValueError(f"need span_share >= 0 and max_dt_us >= dt_us, got {span_share}, {max_dt_us}")
         self.sensor_size = (w, h)
         self.dt_us = int(dt_us)
+        self.span_share = None if span_share is None else float(span_share)
+        self.max_dt_us = int(max_dt_us)
         self._w2 = w + 2  # a one-pixel frame so that neighbour offsets never wrap around a row
         self._offsets9 = np.array([0] + [dy * self._w2 + dx for dy, dx in self._OFFSETS], dtype=np.int32)
         self._sort_dtype = np.int16 if (h + 2) * (w + 2) < 2**15 else np.int32  # int16: numpy's radix sort
@@ -166,6 +189,14 @@ class BackgroundActivityFilter:
     def reset(self) -> None:
         """Forget every pixel's past."""
         self._support.fill(_NEVER)
+
+    def support_us(self, events: np.ndarray) -> int:
+        """The support time (µs) this filter uses for a batch: ``dt_us``, or with ``span_share`` its share of the
+        batch's time span, within ``[dt_us, max_dt_us]``."""
+        if self.span_share is None or len(events) == 0:
+            return self.dt_us
+        span = int(events["t"][-1]) - int(events["t"][0])
+        return int(min(self.max_dt_us, max(self.dt_us, self.span_share * span)))
 
     def mask(self, events: np.ndarray) -> np.ndarray:
         """The keep-mask (bool, one per event) of the next batch; updates the memory."""
@@ -188,7 +219,7 @@ class BackgroundActivityFilter:
         where[order] = np.arange(len(order))
         latest = acc[where[::9]] - pix.astype(np.int64) * n1  # 1 + index of the supporting event, or <= 0
         t_prev = np.where(latest > 0, t[np.maximum(latest - 1, 0)], self._support[pix])
-        keep = (t - t_prev) <= self.dt_us
+        keep = (t - t_prev) <= self.support_us(events)
         # the support map for the next batch: each pixel's latest neighbour emission (jAER's lastTimesMap)
         srec = rec[order]
         end = np.ones(len(srec), dtype=bool)
@@ -233,7 +264,7 @@ def background_activity_filter(
     ev, size = check_events(events, sensor_size, what="background_activity_filter")
     if size is None:
         size = (int(ev["x"].max()) + 1, int(ev["y"].max()) + 1) if len(ev) else (1, 1)
-    keep = BackgroundActivityFilter(size, dt_us).mask(ev)
+    keep = BackgroundActivityFilter(size, dt_us, span_share=None).mask(ev)  # one batch: a fixed support time
     return keep if return_mask else ev[keep]
 
 

@@ -32,7 +32,8 @@ def register(sub: Any) -> None:
                    help="events per window for the window-size curve (default 500 1000 2000 4000)")
     p.add_argument("--max-windows", type=positive_int, metavar="K", help="at most K windows per recording (default all)")
     p.add_argument("--noise-filter", type=nonnegative_int, metavar="DT_US",
-                   help="background-activity filter support time in µs (default: the library's; 0 = off)")
+                   help="background-activity filter support time in µs, the shortest: a slow window gets a tenth of its "
+                        "span, at most 100 ms (default: the library's 10 ms; 0 = off)")
     p.add_argument("--no-noise-ablation", action="store_true", help="skip the with/without-filter comparison")
     p.add_argument("--ablation", action="store_true",
                    help="Table II: also run PRST+NDIST from the paper as written to the defaults, step by step")

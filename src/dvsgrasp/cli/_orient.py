@@ -35,7 +35,8 @@ def register(sub: Any) -> None:
         type=nonnegative_int,
         default=DEFAULT_BA_DT_US,
         metavar="DT_US",
-        help=f"background-activity filter support time in µs, memory across windows (default {DEFAULT_BA_DT_US}; 0 = off)",
+        help=f"background-activity filter support time in µs, memory across windows (default {DEFAULT_BA_DT_US}, or a "
+             "tenth of a slower window's span, at most 100 ms; 0 = off)",
     )
     p.add_argument("--no-refine", action="store_true", help="report the 5° grid axis, no sub-grid refinement")
     p.add_argument("--diagnostics", action="store_true", help="with --json: add S(θ), candidates, W_D, edge check")

@@ -479,7 +479,7 @@ def orientation_report_section(results: dict[str, Any]) -> Any:
     overall = next(r for r in results["table_ii"] if r["class"] == "overall")
     paras = [
         "Each benchmark recording is cut into windows of 2000 events; the background-activity filter runs over "
-        f"the stream (support time {results['noise_dt_us']} µs). An estimate is correct when its circular error "
+        f"the stream (support time {results['noise_dt_us']} µs, or a tenth of a slower window's span, at most 100 ms). An estimate is correct when its circular error "
         "(mod 180°) to the recording's ground-truth axis is at most 10°.",
         "**Overall: " + ", ".join(f"{method_label(m)} {_pct(overall[m])} %" for m in results.get("methods", ("prst", "pca")))
         + f"** (the paper reports {PAPER_OVERALL[0]} % for PRST+NDIST and {PAPER_OVERALL[1]} % for PCA).",
