@@ -130,7 +130,8 @@ def main() -> None:
                 m = MotionConfig()
                 m = replace(m, speed_px_s=m.speed_px_s * float(np.exp(rng.uniform(np.log(0.05), np.log(0.3)))))
                 slow_stats.append(window_stats(simulate_recording(c, 0, "front", r, args.seed, motion=m)))
-        columns[f"simulated, slow hand ×0.05–×0.3 ({len(slow_stats)} recordings)"] = _cat(slow_stats)
+        # speeds drawn as synth --speed-range 0.05 0.3 draws them (log-uniform), here from a stream of this script's
+        columns[f"simulated, slow hand ×0.05–×0.3, log-uniform ({len(slow_stats)} recordings)"] = _cat(slow_stats)
     names = list(columns)
     print("| measure (p10 / **median** / p90 over windows) | " + " | ".join(names) + " |")
     print("|---|" + "---|" * len(names))

@@ -113,7 +113,7 @@ def test_a_speed_factor_of_one_leaves_every_recording_file_as_the_plain_build(tm
 
 
 def test_a_speed_range_is_refused_when_it_is_not_a_range_and_the_cli_takes_it(tmp_path, capsys):
-    for bad in [(0.3, 0.05), (0.0, 1.0), (0.5, 20.0), (0.5,)]:
+    for bad in [(0.3, 0.05), (0.0, 1.0), (0.5, 6.0), (0.5,)]:
         with pytest.raises(ValueError, match="speed_range"):
             build_benchmark(tmp_path / "bad", speed_range=bad, **_KW)
     from dvsgrasp.cli import main
@@ -124,5 +124,6 @@ def test_a_speed_range_is_refused_when_it_is_not_a_range_and_the_cli_takes_it(tm
     rows = read_manifest(out)
     assert len(rows) == 4 and all(0.5 <= r["speed"] <= 2.0 for r in rows)
     capsys.readouterr()
-    assert main(["synth", str(tmp_path / "x"), "--speed-range", "0", "2", "--no-progress"]) == 2
-    assert "--speed-range" in capsys.readouterr().err
+    for bad in (["0", "2"], ["2", "0.5"], ["0.5", "6"]):  # the library's limits: 0.01 <= LO <= HI <= 5
+        assert main(["synth", str(tmp_path / "x"), "--speed-range", *bad, "--no-progress"]) == 2
+        assert "--speed-range" in capsys.readouterr().err

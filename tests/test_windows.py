@@ -77,20 +77,24 @@ def test_a_slow_window_gets_a_longer_support_time_and_the_loops_answer_at_it():
     span = lambda us: make_events([0, us], [0, 1], [0, 0], [1, 1])  # noqa: E731
     assert [f.support_us(span(us)) for us in (20_000, 100_000, 300_000, 2_000_000)] == [10_000, 10_000, 30_000, 100_000]
     assert BackgroundActivityFilter((32, 24), span_share=None).support_us(span(300_000)) == 10_000
-    # a stream of windows of 2000 events over 60 to 400 ms: the memory spans them, each at its own support time
-    ev = _random_events(n=8000, seed=5, t_max=1_000_000)
-    ev["t"][4000:] += 200_000  # a slow part after a fast one
+    # a longer fixed support than the cap is kept, not cut back
+    assert BackgroundActivityFilter((32, 24), 200_000).support_us(span(20_000)) == 200_000
+    # a stream of fast windows (about 50 ms: 10 ms), slow ones (about 500 ms: 50 ms) and one of two seconds (the
+    # cap, 100 ms): the memory spans them, each window at its own support time, as the per-event loop gives it
+    t = np.concatenate([np.sort(np.random.default_rng(5).integers(0, 100_000, 4000)),
+                        100_000 + np.sort(np.random.default_rng(6).integers(0, 1_000_000, 4000)),
+                        1_200_000 + np.sort(np.random.default_rng(7).integers(0, 2_000_000, 2000))])
+    rng = np.random.default_rng(8)
+    ev = make_events(t, rng.integers(0, 32, len(t)), rng.integers(0, 24, len(t)), rng.integers(0, 2, len(t)))
     f.reset()
     last = np.full((26, 34), -(10**15), dtype=np.int64)
+    dts = []
     for _, w in count_windows(ev, 2000):
-        dt = f.support_us(w)
-        assert np.array_equal(f.mask(w), _ba_loop(w, 32, 24, dt, last))
-    # more signal survives the longer support time than the fixed 10 ms keeps
-    fixed = BackgroundActivityFilter((32, 24), span_share=None)
-    f.reset()
-    assert sum(f.mask(w).sum() for _, w in count_windows(ev, 2000)) > sum(fixed.mask(w).sum() for _, w in count_windows(ev, 2000))
+        dts.append(f.support_us(w))
+        assert np.array_equal(f.mask(w), _ba_loop(w, 32, 24, dts[-1], last))
+    assert dts[:2] == [10_000, 10_000] and all(40_000 < d < 60_000 for d in dts[2:4]) and dts[4] == 100_000
     with pytest.raises(ValueError):
-        BackgroundActivityFilter((32, 24), 20_000, max_dt_us=10_000)
+        BackgroundActivityFilter((32, 24), span_share=-0.1)
 
 
 def test_filter_drops_isolated_events_keeps_supported_ones_and_never_wraps_rows():

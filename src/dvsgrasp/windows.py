@@ -12,7 +12,8 @@ A real DVS128 emits background activity (isolated events from junction leakage a
 pixel) and has hot pixels that fire all the time. Both pull the paper's 98 % box towards pixels far from the
 object. :func:`background_activity_filter` (and its streaming form :class:`BackgroundActivityFilter`) keeps an
 event only when one of its 8 neighbours fired within ``dt_us`` before it — the filter of jAER's
-``BackgroundActivityFilter`` and dv-processing's ``BackgroundActivityNoiseFilter``. :func:`hot_pixel_mask`
+``BackgroundActivityFilter`` and dv-processing's ``BackgroundActivityNoiseFilter``; the streaming form, by default,
+gives a slow window a longer support time (a tenth of its span, at most 100 ms). :func:`hot_pixel_mask`
 finds pixels that fire far more than their neighbourhood.
 
 Convention
@@ -153,7 +154,7 @@ class BackgroundActivityFilter:
         (the BioLab DVS128 recordings lose half their events to it, docs/realism.md). Then the result depends on
         how the stream is cut into batches: feed it the windows. None: always ``dt_us`` (jAER's filter).
     max_dt_us : int
-        The longest support time ``span_share`` may give.
+        The longest support time ``span_share`` may give (never below ``dt_us``).
 
     Notes
     -----
@@ -174,12 +175,12 @@ class BackgroundActivityFilter:
             raise ValueError(f"sensor_size must be positive, got {sensor_size}")
         if dt_us < 0:
             raise ValueError(f"dt_us must be >= 0, got {dt_us}")
-        if span_share is not None and not (span_share >= 0 and max_dt_us >= dt_us):
-            raise ValueError(f"need span_share >= 0 and max_dt_us >= dt_us, got {span_share}, {max_dt_us}")
+        if span_share is not None and not span_share >= 0:
+            raise ValueError(f"span_share must be >= 0 or None, got {span_share}")
         self.sensor_size = (w, h)
         self.dt_us = int(dt_us)
         self.span_share = None if span_share is None else float(span_share)
-        self.max_dt_us = int(max_dt_us)
+        self.max_dt_us = max(int(max_dt_us), self.dt_us)  # a longer fixed support is never cut back
         self._w2 = w + 2  # a one-pixel frame so that neighbour offsets never wrap around a row
         self._offsets9 = np.array([0] + [dy * self._w2 + dx for dy, dx in self._OFFSETS], dtype=np.int32)
         self._sort_dtype = np.int16 if (h + 2) * (w + 2) < 2**15 else np.int32  # int16: numpy's radix sort

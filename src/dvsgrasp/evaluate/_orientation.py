@@ -432,6 +432,8 @@ def write_orientation_report(
             noise[key] = {m: accuracy_by_class(_select(records, m, cfg))["_overall"] for m in methods}
         (out / "orientation_noise.md").write_text(
             f"# Background-activity filter: support times and none ({DEFAULT_WINDOW} events per window, ±10°)\n\n"
+            "Each support time is the shortest: a window slower than ten times it gets a tenth of its span, at most "
+            "100 ms (`dvsgrasp.windows.BackgroundActivityFilter`).\n\n"
             + _md_table(["filter", *(f"{method_label(m)} (%)" for m in methods)],
                         [[k, *(_pct(v[m]) for m in methods)] for k, v in noise.items()])
         )
@@ -478,9 +480,10 @@ def orientation_report_section(results: dict[str, Any]) -> Any:
 
     overall = next(r for r in results["table_ii"] if r["class"] == "overall")
     paras = [
-        "Each benchmark recording is cut into windows of 2000 events; the background-activity filter runs over "
-        f"the stream (support time {results['noise_dt_us']} µs, or a tenth of a slower window's span, at most 100 ms). An estimate is correct when its circular error "
-        "(mod 180°) to the recording's ground-truth axis is at most 10°.",
+        "Each benchmark recording is cut into windows of 2000 events; "
+        + (f"the background-activity filter runs over the stream (support time {results['noise_dt_us']} µs, or a tenth "
+           "of a slower window's span, at most 100 ms). " if results["noise_dt_us"] else "no noise filter. ")
+        + "An estimate is correct when its circular error (mod 180°) to the recording's ground-truth axis is at most 10°.",
         "**Overall: " + ", ".join(f"{method_label(m)} {_pct(overall[m])} %" for m in results.get("methods", ("prst", "pca")))
         + f"** (the paper reports {PAPER_OVERALL[0]} % for PRST+NDIST and {PAPER_OVERALL[1]} % for PCA).",
     ]

@@ -24,7 +24,7 @@ def orient_file(
     (empty time windows are skipped; ``meta["window"]`` keeps each window's index). ``layout``: the read options
     of a bare ``.npy`` array."""
     from ..io import iter_windows
-    from ..windows import BackgroundActivityFilter
+    from ..windows import DEFAULT_BA_SPAN_SHARE, BackgroundActivityFilter
     from . import DEFAULT_METHOD, estimate_orientation
 
     ba = None
@@ -42,7 +42,8 @@ def orient_file(
         source = iter_windows(path, n_events, format, partial=partial, **(layout or {}))
     for rec in source:
         if ba is None and noise_dt_us > 0:
-            ba = BackgroundActivityFilter(rec.sensor_size, noise_dt_us)
+            # a time window's span is its duration, not a sign of a slow hand: a fixed support time there
+            ba = BackgroundActivityFilter(rec.sensor_size, noise_dt_us, span_share=None if duration_us else DEFAULT_BA_SPAN_SHARE)
         yield rec, estimate_orientation(rec, method=method or DEFAULT_METHOD, noise_filter=ba if ba is not None else None,
                                         refine=refine)
 

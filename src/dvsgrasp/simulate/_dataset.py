@@ -42,8 +42,8 @@ MANIFEST = "manifest.jsonl"
 #: The largest apparent-size factor ``size_range`` takes (×10: a tenth of the distance; the object fills the view).
 MAX_SIZE_FACTOR = 10.0
 #: The range of hand-speed factors ``speed_range`` accepts: ×0.01 (1.4 px/s, far slower than any real approach)
-#: to ×10 (1 400 px/s r.m.s.: faster than the 1 kHz frames can render without skipping pixels).
-SPEED_FACTOR_LIMITS = (0.01, 10.0)
+#: to ×5 (700 px/s r.m.s., its peaks about a pixel per frame: the 1 kHz frames would skip pixels beyond).
+SPEED_FACTOR_LIMITS = (0.01, 5.0)
 #: The paper's constant event window, used to size each recording (≥ ``min_windows`` full windows).
 WINDOW_EVENTS = DEFAULT_WINDOW
 
@@ -293,7 +293,7 @@ def build_benchmark(
         Vary the hand's speed: each recording's sway speed (``MotionConfig.speed_px_s``, 140 px/s r.m.s.) times a
         factor drawn log-uniformly in ``[lo, hi]``. Slow hands make long windows whose edges pass a pixel rarely,
         so many signal events lack a recent neighbour and the noise weighs more: ``(0.05, 0.3)`` gives windows of
-        80–270 ms like the real BioLab DVS128 recordings (docs/realism.md). The tremor and the wrist's wobble
+        161 ms (median; 64–351 ms, 10th–90th percentile) like the real BioLab DVS128 recordings (docs/realism.md). The tremor and the wrist's wobble
         are unchanged. The row gains ``speed`` (the factor). Default: none (140 px/s, a hand in motion). Any
         scene.
 
