@@ -38,26 +38,35 @@ def plain(tmp_path_factory):
     return out, build_benchmark(out, **_KW)
 
 
+def _factor_build(out, plain_dir, plain, option: str, key: str, bounds: tuple[float, float]) -> list[dict]:
+    """Build with ``option=bounds``; check what every factor option promises: the manifest and benchmark.json say it,
+    one draw per recording within the bounds, the plain build's files and axes (returns the rows)."""
+    rows = build_benchmark(out, **{option: bounds}, **_KW)
+    assert rows == read_manifest(out / "manifest.jsonl")
+    assert json.loads((out / "benchmark.json").read_text())[option] == list(bounds)
+    assert option not in json.loads((plain_dir / "benchmark.json").read_text())
+    factors = [r[key] for r in rows]
+    assert all(bounds[0] <= f <= bounds[1] for f in factors) and len(set(factors)) == len(factors)
+    for p, r in zip(plain, rows):
+        assert key not in p and r["file"] == p["file"] and r["axis_deg"] == p["axis_deg"]
+    return rows
+
+
 def test_a_size_build_records_each_recordings_factor_and_scales_the_object_by_it(tmp_path, plain):
     plain_dir, plain = plain
-    sized = build_benchmark(tmp_path / "sized", size_range=(0.5, 2.0), **_KW)
-    assert sized == read_manifest(tmp_path / "sized" / "manifest.jsonl")
-    assert json.loads((tmp_path / "sized" / "benchmark.json").read_text())["size_range"] == [0.5, 2.0]
-    assert "size_range" not in json.loads((plain_dir / "benchmark.json").read_text())
-    sizes = [r["size"] for r in sized]
-    assert all(0.5 <= s <= 2.0 for s in sizes) and len(set(sizes)) == len(sizes)  # one draw per recording
+    sized = _factor_build(tmp_path / "sized", plain_dir, plain, "size_range", "size", (0.5, 2.0))
     for p, s in zip(plain, sized):
-        assert "size" not in p and s["file"] == p["file"] and s["axis_deg"] == p["axis_deg"]
         if s["size"] < 1.3:  # larger ones may reach past the border, which cuts their length
             ratio = _length(tmp_path / "sized" / s["file"]) / _length(plain_dir / p["file"])
             assert ratio == pytest.approx(s["size"], rel=0.1)
 
 
-def test_a_size_factor_of_one_leaves_every_recording_file_as_the_plain_build(tmp_path, plain):
+@pytest.mark.parametrize("option, key", [("size_range", "size"), ("speed_range", "speed")])
+def test_a_factor_of_one_leaves_every_recording_file_as_the_plain_build(tmp_path, plain, option, key):
     plain_dir, _ = plain
-    rows = build_benchmark(tmp_path / "one", size_range=(1.0, 1.0), **_KW)
-    assert all(r["size"] == 1.0 for r in rows)
-    for r in rows:  # the size has its own random stream: the motion and the noise are drawn as before
+    rows = build_benchmark(tmp_path / "one", **{option: (1.0, 1.0)}, **_KW)
+    assert all(r[key] == 1.0 for r in rows)
+    for r in rows:  # each factor has its own random stream: the motion and the noise are drawn as before
         assert (tmp_path / "one" / r["file"]).read_bytes() == (plain_dir / r["file"]).read_bytes()
 
 
@@ -92,24 +101,10 @@ def _window_ms(path) -> float:
 
 def test_a_speed_build_records_each_recordings_factor_and_slower_hands_make_longer_windows(tmp_path, plain):
     plain_dir, plain = plain
-    slow = build_benchmark(tmp_path / "slow", speed_range=(0.05, 0.3), **_KW)
-    assert slow == read_manifest(tmp_path / "slow" / "manifest.jsonl")
-    assert json.loads((tmp_path / "slow" / "benchmark.json").read_text())["speed_range"] == [0.05, 0.3]
-    assert "speed_range" not in json.loads((plain_dir / "benchmark.json").read_text())
-    speeds = [r["speed"] for r in slow]
-    assert all(0.05 <= s <= 0.3 for s in speeds) and len(set(speeds)) == len(speeds)  # one draw per recording
+    slow = _factor_build(tmp_path / "slow", plain_dir, plain, "speed_range", "speed", (0.05, 0.3))
     for p, s in zip(plain, slow):
-        assert "speed" not in p and s["file"] == p["file"] and s["axis_deg"] == p["axis_deg"]
         # a hand 3-20 times slower sweeps the edges 3-20 times more slowly: windows last at least twice as long
         assert _window_ms(tmp_path / "slow" / s["file"]) > 2.0 * _window_ms(plain_dir / p["file"])
-
-
-def test_a_speed_factor_of_one_leaves_every_recording_file_as_the_plain_build(tmp_path, plain):
-    plain_dir, _ = plain
-    rows = build_benchmark(tmp_path / "one", speed_range=(1.0, 1.0), **_KW)
-    assert all(r["speed"] == 1.0 for r in rows)
-    for r in rows:  # the speed has its own random stream
-        assert (tmp_path / "one" / r["file"]).read_bytes() == (plain_dir / r["file"]).read_bytes()
 
 
 def test_a_speed_range_is_refused_when_it_is_not_a_range_and_the_cli_takes_it(tmp_path, capsys):
