@@ -17,7 +17,8 @@ of the seeds' probabilities (a deep ensemble of separately trained models: with 
 and seeds s, s+1, ..., exactly what ``dvsgrasp train --seed s --members N`` ships).
 
 ``--train-dir DIR`` takes the training windows from another benchmark of the same classes and instances (e.g. one
-built with ``--scene mixed``), so that two training sets are compared on the same test windows; ``--also-test DIR``
+built with ``--scene mixed``), so that two training sets are compared on the same test windows (given twice or more:
+all of them together); ``--also-test DIR``
 scores every fold's model on a second benchmark too (its columns are suffixed ``@DIR``).
 
 Numbers are window-weighted over the folds, in %. Cost: one training per candidate, fold and seed
@@ -29,10 +30,12 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from dataclasses import fields, replace
 
 import numpy as np
 
 from dvsgrasp.grasp import exact_set_ceiling, grasp_metrics, load_grasp_data, paper_rule_accuracy
+from dvsgrasp.grasp._dataset import GraspData
 from dvsgrasp.grasp._model import DEFAULT_ARCH
 from dvsgrasp.grasp._train import DEFAULT_TRAINING, class_folds, split_windows, torch_probabilities, train_network
 
@@ -49,6 +52,14 @@ def _pooled(parts: list[tuple[int, dict]]) -> dict[str, float]:
     return {key: sum(k * m[key] for k, m in parts) / n for key in KEYS}
 
 
+def _concat(parts: list[GraspData]) -> GraspData:
+    """Several benchmarks' windows as one training set (their recordings keep their own names)."""
+    if len(parts) == 1:
+        return parts[0]
+    names = [f.name for f in fields(parts[0]) if f.name != "meta"]
+    return replace(parts[0], **{n: np.concatenate([getattr(p, n) for p in parts]) for n in names})
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("dataset_dir")
@@ -56,7 +67,9 @@ def main() -> int:
     ap.add_argument("--seeds", default="0", help="comma-separated training seeds (default 0)")
     ap.add_argument("--folds", type=int, default=5)
     ap.add_argument("--json", default=None, help="write every number here")
-    ap.add_argument("--train-dir", default=None, help="take the training windows from this benchmark (default: dataset_dir)")
+    ap.add_argument("--train-dir", action="append", default=[], metavar="DIR",
+                    help="take the training windows from this benchmark (default: dataset_dir); given twice or more, "
+                    "from all of them together (e.g. the clean benchmark and a scene copy of it)")
     ap.add_argument("--also-test", action="append", default=[], metavar="DIR",
                     help="also score each fold's model on this benchmark's windows (columns suffixed @DIR)")
     ap.add_argument("--save-probs", default=None, metavar="NPZ",
@@ -68,7 +81,7 @@ def main() -> int:
 
     torch.set_num_threads(2)
     data = load_grasp_data(args.dataset_dir, progress=False)
-    train_data = load_grasp_data(args.train_dir, progress=False) if args.train_dir else data
+    train_data = _concat([load_grasp_data(d, progress=False) for d in args.train_dir]) if args.train_dir else data
     extra = {d: load_grasp_data(d, progress=False) for d in args.also_test}
     seeds = [int(s) for s in args.seeds.split(",")]
     folds = class_folds(args.folds)
