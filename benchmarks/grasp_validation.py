@@ -30,7 +30,6 @@ from __future__ import annotations
 import argparse
 import json
 import time
-from dataclasses import fields, replace
 
 import numpy as np
 
@@ -50,14 +49,6 @@ def _metrics(p: np.ndarray, classes: np.ndarray) -> dict[str, float]:
 def _pooled(parts: list[tuple[int, dict]]) -> dict[str, float]:
     n = sum(k for k, _ in parts)
     return {key: sum(k * m[key] for k, m in parts) / n for key in KEYS}
-
-
-def _concat(parts: list[GraspData]) -> GraspData:
-    """Several benchmarks' windows as one training set (their recordings keep their own names)."""
-    if len(parts) == 1:
-        return parts[0]
-    names = [f.name for f in fields(parts[0]) if f.name != "meta"]
-    return replace(parts[0], **{n: np.concatenate([getattr(p, n) for p in parts]) for n in names})
 
 
 def main() -> int:
@@ -81,7 +72,7 @@ def main() -> int:
 
     torch.set_num_threads(2)
     data = load_grasp_data(args.dataset_dir, progress=False)
-    train_data = _concat([load_grasp_data(d, progress=False) for d in args.train_dir]) if args.train_dir else data
+    train_data = GraspData.concat([load_grasp_data(d, progress=False) for d in args.train_dir]) if args.train_dir else data
     extra = {d: load_grasp_data(d, progress=False) for d in args.also_test}
     seeds = [int(s) for s in args.seeds.split(",")]
     folds = class_folds(args.folds)

@@ -342,3 +342,35 @@ def test_train_window_option_and_the_pipeline_warns_on_another_window(tmp_path, 
         Pipeline((128, 128), PipelineConfig(), model=model)
     with pytest.warns(UserWarning, match="trained on 2000-event windows"):
         Pipeline((128, 128), PipelineConfig(n_events=1000), model=load_model())
+
+
+def test_concat_joins_benchmarks_and_keeps_recordings_apart(tiny):
+    from dvsgrasp.grasp._dataset import GraspData as GD
+
+    root, _, _ = tiny
+    a = load_grasp_data(root, orientation="truth", progress=False)
+    both = GD.concat([a, a])
+    assert len(both) == 2 * len(a)
+    assert np.array_equal(both.inputs[len(a):], a.inputs) and np.array_equal(both.classes[len(a):], a.classes)
+    # a recording number still names one recording: the second copy's are shifted past the first's
+    assert set(both.recordings[: len(a)]).isdisjoint(both.recordings[len(a):])
+    assert both.meta["dataset_dir"] == a.meta["dataset_dir"] and both.meta["also"][0]["n_windows"] == len(a)
+    assert GD.concat([a]) is a
+    with pytest.raises(ValueError):
+        GD.concat([])
+
+
+def test_train_command_also_trains_on_a_second_benchmark(tmp_path, capsys):
+    """`dvsgrasp train DIR --also-train DIR2`: the second benchmark's training windows join the first's."""
+    from dvsgrasp.cli import main
+
+    kw = dict(classes=("bottle", "pen", "spoon"), instances=2, windows=2)
+    first, second = write_tiny_benchmark(tmp_path / "a", **kw), write_tiny_benchmark(tmp_path / "b", **kw)
+    args = ["--orientation", "truth", "--seed", "1", "--quiet", "--members", "1"]
+    assert main(["train", str(first), "--out", str(tmp_path / "m1"), *args]) == 0
+    assert main(["train", str(first), "--also-train", str(second), "--out", str(tmp_path / "m2"), *args]) == 0
+    out = capsys.readouterr().out
+    assert "trained 3 heads on 8 windows" in out and "trained 3 heads on 16 windows" in out
+    meta = json.loads((tmp_path / "m2" / "metadata.json").read_text())
+    assert meta["dataset"]["dir"] == str(first) and meta["dataset"]["also"][0]["dataset_dir"] == str(second)
+    assert meta["split"]["n_train"] == 16

@@ -34,6 +34,7 @@ def _train(args: argparse.Namespace) -> int:
         arch=arch,
         params=None if args.zoom_log2 is None else {"zoom_log2": args.zoom_log2},
         window=args.window,
+        also=args.also_train,
     )
     total = time.perf_counter() - t0
     tr, sp = meta["training"], meta["split"]
@@ -101,6 +102,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--window", type=window_size, default=DEFAULT_WINDOW, metavar="N",
                    help=f"events per training window (default {DEFAULT_WINDOW}, the paper's); run the model with the same "
                         "`dvsgrasp run --window N`")
+    p.add_argument("--also-train", type=Path, action="append", default=[], metavar="DIR",
+                   help="another benchmark of the same classes and instances whose training windows join DATASET_DIR's "
+                        "(e.g. a copy with a hand holding each object, docs/scenes.md); repeatable")
     p.add_argument("--cache", type=Path, default=None, metavar="DIR", help="input cache folder (default DATASET_DIR/cache)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=_train)

@@ -73,6 +73,29 @@ class GraspData:
         """Windows of the five unseen classes, ``(n,)`` bool."""
         return np.isin(self.classes, UNSEEN_CLASSES)
 
+    @staticmethod
+    def concat(parts: "Sequence[GraspData]") -> "GraspData":
+        """Several benchmarks' windows as one (e.g. the clean benchmark and a scene copy of it, to train on both).
+
+        The first part's ``meta`` describes the whole; the others are listed in ``meta["also"]`` (their
+        ``dataset_dir``, ``manifest_sha256`` and window count). Recording numbers of later parts are shifted past
+        the earlier ones', so that a recording number still names one recording.
+        """
+        if not parts:
+            raise ValueError("GraspData.concat needs at least one part")
+        if len(parts) == 1:
+            return parts[0]
+        shift, recordings = 0, []
+        for d in parts:
+            recordings.append(d.recordings + shift)
+            shift += int(d.recordings.max()) + 1 if len(d) else 0
+        meta = dict(parts[0].meta)
+        meta["also"] = [{"dataset_dir": d.meta.get("dataset_dir"), "manifest_sha256": d.meta.get("manifest_sha256"),
+                         "n_windows": len(d)} for d in parts[1:]]
+        cat = {name: np.concatenate([getattr(d, name) for d in parts])
+               for name in ("inputs", "classes", "instances", "poses", "windows", "angle_deg", "axis_deg", "reliable")}
+        return GraspData(recordings=np.concatenate(recordings), meta=meta, **cat)
+
     def subset(self, mask: np.ndarray) -> "GraspData":
         """The windows where ``mask`` (bool or indices) selects."""
         return GraspData(

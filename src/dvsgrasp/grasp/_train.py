@@ -329,11 +329,16 @@ def train_model(
     data: GraspData | None = None,
     scale: str = "sensor",
     window: int = DEFAULT_WINDOW,
+    also: Sequence[str | Path] = (),
 ) -> dict[str, Any]:
     """Train on a benchmark's seen training split and write a model directory; returns its metadata.
 
     ``window``: events per window of the training inputs (the paper's 2000; the pipeline that uses the model
     should cut windows of the same length, and warns where it does not).
+
+    ``also``: more benchmarks of the same classes and instances (e.g. a scene copy of ``dataset_dir``) whose
+    windows join the first's (:meth:`GraspData.concat`); the split is the same per instance, so their held-out
+    instances are held out too. The metadata's ``dataset`` is the first; ``dataset.also`` lists the others.
 
     The directory gets ``weights.pt``, ``model.onnx``, ``knn.npz`` and ``metadata.json`` (dataset
     manifest hash and seed, split, orientation method, training parameters and time, package version,
@@ -345,8 +350,10 @@ def train_model(
     p = {**DEFAULT_TRAINING, **(params or {})}
     a = {**DEFAULT_ARCH, **(arch or {})}
     if data is None:
-        data = load_grasp_data(dataset_dir, orientation=orientation, size=int(a["size"]), cache_dir=cache_dir,
-                               progress=progress, scale=scale, window=window)
+        data = GraspData.concat([
+            load_grasp_data(d, orientation=orientation, size=int(a["size"]), cache_dir=cache_dir,
+                            progress=progress, scale=scale, window=window)
+            for d in [dataset_dir, *also]])
     t_inputs = time.perf_counter() - t_start
     masks = split_windows(data, protocol)
     train = data.subset(masks["train"])
@@ -385,6 +392,7 @@ def train_model(
             "seed": data.meta.get("dataset_seed"),
             "n_recordings": data.meta.get("n_recordings"),
             "n_windows": len(data),
+            **({"also": data.meta["also"]} if "also" in data.meta else {}),
         },
         "split": {
             "protocol": protocol,
