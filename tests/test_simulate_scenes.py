@@ -101,3 +101,19 @@ def test_the_table_edges_axis_follows_the_angle_convention():
     dx, dy = v[:, 1]
     axis = np.degrees(np.arctan2(-dx, dy))  # degrees from +y, counter-clockwise
     assert angle_error(axis, contents["table_edge_deg"]) < 3.0
+
+
+def test_held_scenes_are_a_hand_and_the_target_alone_as_the_held_clutter_draws_them(tmp_path):
+    from dvsgrasp.io import read_events
+    from dvsgrasp.simulate import HELD
+
+    kw = dict(seed=1, classes=["pen"], instances=1, rotation_step=90.0, workers=1, progress=False)
+    held = build_benchmark(tmp_path / "held", scene="held", **kw)
+    same = build_benchmark(tmp_path / "same", scene="cluttered", clutter=HELD, **kw)
+    assert len(held) == len(same) == 2 * 3
+    for a, b in zip(held, same):
+        s = a["scene"]
+        assert s["scene"] == "held" and b["scene"]["scene"] == "cluttered"
+        assert s["hand"] is True and s["others"] == [] and s["table_edge"] is False and s["scale"] == 1.0
+        ea, eb = read_events(tmp_path / "held" / a["file"]).events, read_events(tmp_path / "same" / b["file"]).events
+        np.testing.assert_array_equal(ea, eb)

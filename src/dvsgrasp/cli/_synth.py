@@ -10,6 +10,8 @@ from ._types import add_scheduler_arg
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
+    from ..simulate._clutter import SCENES
+
     p = subparsers.add_parser(
         "synth",
         help="simulate the 20-class household-object benchmark (AEDAT 2.0 files + manifest.jsonl)",
@@ -28,9 +30,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--min-windows", type=int, default=4, metavar="N",
                    help="full 2000-event windows per recording, at least (default 4)")
     p.add_argument("--workers", type=int, default=None, metavar="N", help="processes (default: all cores)")
-    p.add_argument("--scene", choices=("clean", "cluttered", "mixed"), default="clean",
+    p.add_argument("--scene", choices=SCENES, default="clean",
                    help="clean: the object alone on white (the paper's view, default); cluttered: other objects, the "
-                        "table's edge and texture, a hand, the distance; mixed: half and half (docs/scenes.md)")
+                        "table's edge and texture, a hand, the distance; mixed: half and half; held: a hand holds the "
+                        "object, nothing else in view (docs/scenes.md)")
     p.add_argument("--tilt", type=float, default=0.0, metavar="DEG",
                    help="turn each recording's object out of the image plane by up to ±DEG degrees (foreshortened; "
                         "default 0: facing the sensor, as in the paper; docs/simulator.md)")

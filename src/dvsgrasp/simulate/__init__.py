@@ -15,7 +15,7 @@
 See ``docs/simulator.md`` for the model and ``docs/realism.md`` for its comparison with a real DVS128.
 """
 
-from ._clutter import SCENES, ClutterConfig, compose_scene
+from ._clutter import HELD, SCENES, ClutterConfig, compose_scene
 from ._dataset import (MANIFEST, WINDOW_EVENTS, build_benchmark, read_manifest, read_target_events, rotations,
                        save_contact_sheet)
 from ._objects import (AXIS_DEFINITION, CLASSES, DEFAULT_FOCAL_PX, GRASPS_BY_CLASS, POSES, REVOLVED, SLAB_THICKNESS,
@@ -47,6 +47,7 @@ __all__ = [
     "wrap_angle",
     "build_benchmark",
     "SCENES",
+    "HELD",
     "ClutterConfig",
     "compose_scene",
     "read_manifest",

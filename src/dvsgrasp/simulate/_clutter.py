@@ -35,10 +35,11 @@ from scipy import ndimage
 
 from ._objects import CLASSES, POSES, ObjectTexture, _Canvas, render_object
 
-__all__ = ["SCENES", "ClutterConfig", "compose_scene"]
+__all__ = ["SCENES", "ClutterConfig", "HELD", "compose_scene"]
 
-#: ``dvsgrasp synth --scene``: the paper's clean view, every recording a cluttered scene, or half of each.
-SCENES = ("clean", "cluttered", "mixed")
+#: ``dvsgrasp synth --scene``: the paper's clean view, every recording a cluttered scene, half of each, or every
+#: recording's target held by a hand and nothing else in view (:data:`HELD`).
+SCENES = ("clean", "cluttered", "mixed", "held")
 
 _SKIN = (0.45, 0.72)
 
@@ -79,6 +80,11 @@ class ClutterConfig:
     texture_contrast: float = 0.12
     half_px: float = 150.0
     oversample: int = 2
+
+
+#: ``--scene held``: a hand holds the target (the long real pen's case) and nothing else is in view: no other object,
+#: no table edge, an untextured grey table, the clean benchmark's distance (docs/scenes.md).
+HELD = ClutterConfig(max_others=0, p_hand=1.0, p_edge=0.0, scale_range=(1.0, 1.0), texture_contrast=0.0)
 
 
 def _paste(canvas: np.ndarray, tex: ObjectTexture, os_: int, half: float, cx: float, cy: float, angle_deg: float,

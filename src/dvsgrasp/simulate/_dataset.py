@@ -29,7 +29,7 @@ import numpy as np
 from .._version import __version__
 from ..executor import map_tasks
 from ..windows import DEFAULT_WINDOW
-from ._clutter import SCENES, ClutterConfig, _object, compose_scene
+from ._clutter import HELD, SCENES, ClutterConfig, _object, compose_scene
 from ._objects import (CLASSES, DEFAULT_FOCAL_PX, GRASPS_BY_CLASS, POSES, UNSEEN_CLASSES, ObjectTexture, solid_texture,
                        tilt_texture)
 from ._scene import MotionConfig, simulate_recording, wrap_angle
@@ -105,10 +105,12 @@ def _task(args: tuple) -> tuple[list[dict[str, Any]], np.ndarray | None]:
             speed = _log_uniform(10, speed_range, seed, name, instance, pose, rot)
             motion = replace(motion, speed_px_s=motion.speed_px_s * speed)
         tilted, axis = None, wrap_angle(rot)
-        if scene != "clean" and (scene == "cluttered" or _scene_rng(seed, name, instance, pose, rot).random() < 0.5):
+        if scene != "clean" and (scene != "mixed" or _scene_rng(seed, name, instance, pose, rot).random() < 0.5):
             rng = _scene_rng(seed, name, instance, pose, rot)
             rng.random()  # the draw that chose the scene kind for "mixed": the same stream either way
             tex, target, contents = compose_scene(name, instance, pose, seed, rng, clutter)
+            if scene == "held":
+                contents["scene"] = "held"
             if tilt:
                 tilted, tex, off, target = _tilt(tex, tilt, seed, name, instance, pose, rot, target)
                 axis = wrap_angle(rot + off)
@@ -266,13 +268,14 @@ def build_benchmark(
         Sensor and motion parameters (defaults: :class:`SensorConfig`, :class:`MotionConfig`).
     progress : bool
         Show a tqdm progress bar on stderr.
-    scene : {"clean", "cluttered", "mixed"}
+    scene : {"clean", "cluttered", "mixed", "held"}
         ``"clean"``: the object alone on white (the paper's view; the default, unchanged by this option).
         ``"cluttered"``: every recording a scene (:mod:`dvsgrasp.simulate._clutter`: other objects, the table's
-        edge and texture, a hand, the distance); ``"mixed"``: each recording one or the other, half and half.
-        A scene's manifest row gains ``scene``: what it holds, and per window ``target_share`` and ``target_box``.
+        edge and texture, a hand, the distance); ``"mixed"``: each recording one or the other, half and half;
+        ``"held"``: every recording a scene with :data:`~dvsgrasp.simulate.HELD` (a hand holds the target, nothing
+        else in view; the same drawing as ``"cluttered"`` with that ``clutter``, its rows say ``"held"``). A scene's manifest row gains ``scene``: what it holds, and per window ``target_share`` and ``target_box``.
     clutter : ClutterConfig, optional
-        How cluttered the scenes are (default :class:`ClutterConfig`).
+        How cluttered the scenes are (default :class:`ClutterConfig`; for ``"held"``, :data:`HELD`).
     tilt_deg : float
         0 (the default): every object lies in a plane facing the sensor, as in the paper. Otherwise each
         recording's object (or scene) is turned out of that plane by an angle drawn uniformly in ±``tilt_deg``
@@ -306,7 +309,7 @@ def build_benchmark(
     motion = motion or MotionConfig()
     if scene not in SCENES:
         raise ValueError(f"scene must be one of {SCENES}, got {scene!r}")
-    clutter = clutter or ClutterConfig()
+    clutter = clutter or (HELD if scene == "held" else ClutterConfig())
     classes = list(CLASSES if not classes else classes)
     for c in classes:
         if c not in CLASSES:
