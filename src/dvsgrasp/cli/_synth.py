@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import sys
 
 from ._types import add_scheduler_arg
@@ -54,31 +55,26 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_run)
 
 
-def _run(args: argparse.Namespace) -> int:
-    from ..simulate import CLASSES, build_benchmark
-    from ..simulate._dataset import MAX_SIZE_FACTOR, SPEED_FACTOR_LIMITS
+#: build_benchmark's parameter names in its messages, and the flags that set them
+_FLAG_OF = {"instances": "--instances", "min_windows": "--min-windows", "rotation step": "--rotation-step",
+            "tilt_deg": "--tilt", "solid": "--solid", "size_range": "--size-range", "speed_range": "--speed-range"}
+_FLAGS = re.compile(r"\b(" + "|".join(_FLAG_OF) + r")\b")
 
-    if args.classes:
-        unknown = [c for c in args.classes if c not in CLASSES]
-        if unknown:
-            print(f"dvsgrasp: error: unknown class {unknown[0]!r}; the classes are: {', '.join(CLASSES)}", file=sys.stderr)
-            return 2
-    if args.instances < 1 or args.min_windows < 1 or not 0 < args.rotation_step <= 180 or (args.workers is not None and args.workers < 1):
-        print("dvsgrasp: error: --instances, --min-windows and --workers must be >= 1, --rotation-step in (0, 180]",
-              file=sys.stderr)
+
+def _run(args: argparse.Namespace) -> int:
+    from ..simulate import build_benchmark
+    from ..simulate._dataset import check_options
+
+    size_range = tuple(args.size_range) if args.size_range else None
+    speed_range = tuple(args.speed_range) if args.speed_range else None
+    try:  # the library's checks, once; its parameter names become the flags here
+        check_options(args.classes, args.instances, args.rotation_step, args.min_windows, args.scene, args.tilt,
+                      args.solid, size_range, speed_range)
+    except ValueError as exc:
+        print(f"dvsgrasp: error: {_FLAGS.sub(lambda m: _FLAG_OF[m.group(0)], str(exc))}", file=sys.stderr)
         return 2
-    if not 0 <= args.tilt <= 80:
-        print("dvsgrasp: error: --tilt must lie in [0, 80] degrees", file=sys.stderr)
-        return 2
-    if args.solid and (not args.tilt or args.scene != "clean"):
-        print("dvsgrasp: error: --solid needs --tilt DEG > 0 and the clean scene", file=sys.stderr)
-        return 2
-    if args.size_range and (not 0 < args.size_range[0] <= args.size_range[1] <= MAX_SIZE_FACTOR or args.scene != "clean"):
-        print(f"dvsgrasp: error: --size-range needs 0 < LO <= HI <= {MAX_SIZE_FACTOR:g} and the clean scene", file=sys.stderr)
-        return 2
-    lo, hi = SPEED_FACTOR_LIMITS
-    if args.speed_range and not lo <= args.speed_range[0] <= args.speed_range[1] <= hi:
-        print(f"dvsgrasp: error: --speed-range needs {lo:g} <= LO <= HI <= {hi:g}", file=sys.stderr)
+    if args.workers is not None and args.workers < 1:
+        print("dvsgrasp: error: --workers must be >= 1", file=sys.stderr)
         return 2
     if os.path.exists(args.out_dir) and not os.path.isdir(args.out_dir):
         print(f"dvsgrasp: error: {args.out_dir}: exists and is not a folder", file=sys.stderr)
@@ -97,8 +93,8 @@ def _run(args: argparse.Namespace) -> int:
         scene=args.scene,
         tilt_deg=args.tilt,
         solid=args.solid,
-        size_range=tuple(args.size_range) if args.size_range else None,
-        speed_range=tuple(args.speed_range) if args.speed_range else None,
+        size_range=size_range,
+        speed_range=speed_range,
     )
     n_events = sum(r["n_events"] for r in rows)
     print(f"wrote {len(rows)} recordings ({n_events} events) and {args.out_dir.rstrip('/')}/manifest.jsonl")

@@ -219,6 +219,48 @@ def _window_truth(events: np.ndarray, on_target: np.ndarray) -> dict[str, Any]:
     return {"target_share": shares, "target_box": boxes}
 
 
+def check_options(classes: Sequence[str] | None, instances: int, rotation_step: float, min_windows: int, scene: str,
+                  tilt_deg: float, solid: bool, size_range: tuple[float, float] | None,
+                  speed_range: tuple[float, float] | None) -> tuple[list[str], tuple[float, float] | None,
+                                                                  tuple[float, float] | None, list[float]]:
+    """:func:`build_benchmark`'s checks of its options, written once (``dvsgrasp synth`` calls them before it builds
+    and names its flags in the message); returns the classes, the two ranges as floats and the rotations.
+
+    Raises
+    ------
+    ValueError
+        The first option that is out of its range, named as the parameter.
+    """
+    if scene not in SCENES:
+        raise ValueError(f"scene must be one of {SCENES}, got {scene!r}")
+    classes = list(CLASSES if not classes else classes)
+    for c in classes:
+        if c not in CLASSES:
+            raise ValueError(f"unknown object class {c!r}; the classes are: {', '.join(CLASSES)}")
+    if instances < 1:
+        raise ValueError(f"instances must be >= 1, got {instances}")
+    if min_windows < 1:
+        raise ValueError(f"min_windows must be >= 1, got {min_windows}")
+    if not 0.0 <= tilt_deg <= 80.0:
+        raise ValueError(f"tilt_deg must lie in [0, 80], got {tilt_deg}")
+    if solid and (not tilt_deg or scene != "clean"):
+        raise ValueError("solid needs tilt_deg > 0 and the clean scene (a scene's drawing is not one body)")
+    if size_range is not None:
+        if len(size_range) != 2 or not 0.0 < float(size_range[0]) <= float(size_range[1]) <= MAX_SIZE_FACTOR:
+            raise ValueError(f"size_range must be (lo, hi) with 0 < lo <= hi <= {MAX_SIZE_FACTOR:g}, got {size_range}")
+        if scene != "clean":
+            raise ValueError("size_range needs the clean scene (a scene draws its own distance, and its canvas covers "
+                             "the view only at that distance)")
+        size_range = (float(size_range[0]), float(size_range[1]))
+    if speed_range is not None:
+        lo, hi = SPEED_FACTOR_LIMITS
+        if len(speed_range) != 2 or not lo <= float(speed_range[0]) <= float(speed_range[1]) <= hi:
+            raise ValueError(f"speed_range must be (lo, hi) with {lo:g} <= lo <= hi <= {hi:g}, got {speed_range}")
+        speed_range = (float(speed_range[0]), float(speed_range[1]))
+    rots = rotations(rotation_step)
+    return classes, size_range, speed_range, rots
+
+
 def build_benchmark(
     out_dir: str | os.PathLike[str],
     seed: int = 0,
@@ -307,34 +349,9 @@ def build_benchmark(
     """
     sensor = sensor or SensorConfig()
     motion = motion or MotionConfig()
-    if scene not in SCENES:
-        raise ValueError(f"scene must be one of {SCENES}, got {scene!r}")
+    classes, size_range, speed_range, rots = check_options(classes, instances, rotation_step, min_windows, scene,
+                                                           tilt_deg, solid, size_range, speed_range)
     clutter = clutter or (HELD if scene == "held" else ClutterConfig())
-    classes = list(CLASSES if not classes else classes)
-    for c in classes:
-        if c not in CLASSES:
-            raise ValueError(f"unknown object class {c!r}; the classes are: {', '.join(CLASSES)}")
-    if instances < 1:
-        raise ValueError(f"instances must be >= 1, got {instances}")
-    if min_windows < 1:
-        raise ValueError(f"min_windows must be >= 1, got {min_windows}")
-    if not 0.0 <= tilt_deg <= 80.0:
-        raise ValueError(f"tilt_deg must lie in [0, 80], got {tilt_deg}")
-    if solid and (not tilt_deg or scene != "clean"):
-        raise ValueError("solid needs tilt_deg > 0 and the clean scene (a scene's drawing is not one solid)")
-    if size_range is not None:
-        if len(size_range) != 2 or not 0.0 < float(size_range[0]) <= float(size_range[1]) <= MAX_SIZE_FACTOR:
-            raise ValueError(f"size_range must be (lo, hi) with 0 < lo <= hi <= {MAX_SIZE_FACTOR:g}, got {size_range}")
-        if scene != "clean":
-            raise ValueError("size_range needs the clean scene (a scene draws its own distance, and its canvas covers "
-                             "the view only at that distance)")
-        size_range = (float(size_range[0]), float(size_range[1]))
-    if speed_range is not None:
-        lo, hi = SPEED_FACTOR_LIMITS
-        if len(speed_range) != 2 or not lo <= float(speed_range[0]) <= float(speed_range[1]) <= hi:
-            raise ValueError(f"speed_range must be (lo, hi) with {lo:g} <= lo <= hi <= {hi:g}, got {speed_range}")
-        speed_range = (float(speed_range[0]), float(speed_range[1]))
-    rots = rotations(rotation_step)
     preview_rot = min(rots, key=abs)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
