@@ -36,7 +36,8 @@ import numpy as np
 from dvsgrasp.grasp import exact_set_ceiling, grasp_metrics, load_grasp_data, paper_rule_accuracy
 from dvsgrasp.grasp._dataset import GraspData
 from dvsgrasp.grasp._model import DEFAULT_ARCH
-from dvsgrasp.grasp._train import DEFAULT_TRAINING, class_folds, split_windows, torch_probabilities, train_network
+from dvsgrasp.grasp._train import (DEFAULT_TRAINING, class_folds, matching_windows, split_windows, torch_probabilities,
+                                   train_network)
 
 KEYS = ("paper_rule", "paper_rule_applicable", "exact_set", "ece")
 
@@ -95,7 +96,9 @@ def main() -> int:
                 seen_o = np.array([(c, i) in pairs for c, i in zip(other.classes, other.instances)], dtype=bool)
                 tests.update({f"pseudo_unseen@{d}": other.subset(np.isin(other.classes, list(held))),
                               f"seen@{d}": other.subset(seen_o)})
-            train = split_windows(train_data, "instance", hold_out=held)["train"] if args.train_dir else m["train"]
+            # another build's windows in the roles of this split's training windows (not its own split: its
+            # instances may differ, and then a held-out instance here would be trained on there)
+            train = matching_windows(data, m["train"], train_data) if args.train_dir else m["train"]
             ceiling.append((len(tests["pseudo_unseen"]), exact_set_ceiling(train_data.classes[train], tests["pseudo_unseen"].classes)))
             probs: dict[str, list[np.ndarray]] = {c: [] for c in tests}
             for seed in seeds:

@@ -364,8 +364,10 @@ def test_train_command_also_trains_on_a_second_benchmark(tmp_path, capsys):
     """`dvsgrasp train DIR --also-train DIR2`: the second benchmark's training windows join the first's."""
     from dvsgrasp.cli import main
 
-    kw = dict(classes=("bottle", "pen", "spoon"), instances=2, windows=2)
-    first, second = write_tiny_benchmark(tmp_path / "a", **kw), write_tiny_benchmark(tmp_path / "b", **kw)
+    kw = dict(classes=("bottle", "pen", "spoon"), windows=2)
+    # the second build holds a third instance: on its own its split would train on instance 1, the first's held-out one
+    first = write_tiny_benchmark(tmp_path / "a", instances=2, **kw)
+    second = write_tiny_benchmark(tmp_path / "b", instances=3, **kw)
     args = ["--orientation", "truth", "--seed", "1", "--quiet", "--members", "1"]
     assert main(["train", str(first), "--out", str(tmp_path / "m1"), *args]) == 0
     assert main(["train", str(first), "--also-train", str(second), "--out", str(tmp_path / "m2"), *args]) == 0
@@ -373,4 +375,6 @@ def test_train_command_also_trains_on_a_second_benchmark(tmp_path, capsys):
     assert "trained 3 heads on 8 windows" in out and "trained 3 heads on 16 windows" in out
     meta = json.loads((tmp_path / "m2" / "metadata.json").read_text())
     assert meta["dataset"]["dir"] == str(first) and meta["dataset"]["also"][0]["dataset_dir"] == str(second)
-    assert meta["split"]["n_train"] == 16
+    assert meta["split"]["n_train"] == 16  # 8 of the first's, 8 of the second's in the same roles (instance 0)
+    assert meta["split"]["test_seen_instances"] == {"bottle": [1], "pen": [1]}
+    assert meta["dataset"]["also"][0]["n_windows"] == 8

@@ -71,7 +71,10 @@ def _run(args: argparse.Namespace) -> int:
         check_options(args.classes, args.instances, args.rotation_step, args.min_windows, args.scene, args.tilt,
                       args.solid, size_range, speed_range)
     except ValueError as exc:
-        print(f"dvsgrasp: error: {_FLAGS.sub(lambda m: _FLAG_OF[m.group(0)], str(exc))}", file=sys.stderr)
+        msg = str(exc)
+        if not msg.startswith("unknown object class"):  # that one echoes the user's word: leave it as typed
+            msg = _FLAGS.sub(lambda m: _FLAG_OF[m.group(0)], msg)
+        print(f"dvsgrasp: error: {msg}", file=sys.stderr)
         return 2
     if args.workers is not None and args.workers < 1:
         print("dvsgrasp: error: --workers must be >= 1", file=sys.stderr)

@@ -136,8 +136,9 @@ def grasp_scores(data: GraspData, model_dir: str | Path | None = None, ks: Seque
     cnn = load_model(model_dir)
     meta = cnn.metadata
     warnings: list[str] = []
-    trained_on = meta.get("dataset", {}).get("manifest_sha256")
-    if trained_on and trained_on != data.meta.get("manifest_sha256"):
+    trained = meta.get("dataset", {})
+    trained_on = {trained.get("manifest_sha256")} | {d.get("manifest_sha256") for d in trained.get("also", [])}
+    if trained.get("manifest_sha256") and data.meta.get("manifest_sha256") not in trained_on:
         warnings.append(
             "the model was trained on another benchmark (manifest hash differs): the seen column may contain "
             "windows like its training windows"

@@ -90,7 +90,7 @@ class GraspData:
             recordings.append(d.recordings + shift)
             shift += int(d.recordings.max()) + 1 if len(d) else 0
         meta = dict(parts[0].meta)
-        meta["also"] = [{"dataset_dir": d.meta.get("dataset_dir"), "manifest_sha256": d.meta.get("manifest_sha256"),
+        meta["also"] = list(meta.get("also", [])) + [{"dataset_dir": d.meta.get("dataset_dir"), "manifest_sha256": d.meta.get("manifest_sha256"),
                          "n_windows": len(d)} for d in parts[1:]]
         cat = {name: np.concatenate([getattr(d, name) for d in parts])
                for name in ("inputs", "classes", "instances", "poses", "windows", "angle_deg", "axis_deg", "reliable")}

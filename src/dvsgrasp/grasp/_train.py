@@ -36,7 +36,7 @@ from ._onnx import MODEL_FORMAT, read_metadata
 from ..taxonomy import GRASPS, SEEN_CLASSES, UNSEEN_CLASSES, grasp_targets
 from ..windows import DEFAULT_WINDOW
 
-__all__ = ["PROTOCOLS", "class_folds", "split_windows", "train_network", "train_model", "export_model", "load_network", "DEFAULT_TRAINING"]
+__all__ = ["PROTOCOLS", "class_folds", "split_windows", "matching_windows", "train_network", "train_model", "export_model", "load_network", "DEFAULT_TRAINING"]
 
 #: The train / test splits of the seen classes (see the module docstring).
 PROTOCOLS = ("instance", "pose", "few")
@@ -73,6 +73,14 @@ def class_folds(n_folds: int = 5) -> list[tuple[str, ...]]:
     if not 1 <= n_folds <= len(SEEN_CLASSES):
         raise ValueError(f"n_folds must be in 1..{len(SEEN_CLASSES)}, got {n_folds}")
     return [tuple(SEEN_CLASSES[i::n_folds]) for i in range(n_folds)]
+
+
+def matching_windows(data: GraspData, mask: np.ndarray, other: GraspData) -> np.ndarray:
+    """Which windows of ``other`` have the (class, instance, pose) of a window of ``data[mask]``: the same role in
+    another build of the benchmark (e.g. its scene copy), whatever instances that build holds."""
+    keys = set(zip(data.classes[mask].tolist(), data.instances[mask].tolist(), data.poses[mask].tolist()))
+    return np.fromiter((k in keys for k in zip(other.classes.tolist(), other.instances.tolist(), other.poses.tolist())),
+                       dtype=bool, count=len(other))
 
 
 def split_windows(data: GraspData, protocol: str = "instance", hold_out: Sequence[str] = ()) -> dict[str, np.ndarray]:
@@ -337,8 +345,10 @@ def train_model(
     should cut windows of the same length, and warns where it does not).
 
     ``also``: more benchmarks of the same classes and instances (e.g. a scene copy of ``dataset_dir``) whose
-    windows join the first's (:meth:`GraspData.concat`); the split is the same per instance, so their held-out
-    instances are held out too. The metadata's ``dataset`` is the first; ``dataset.also`` lists the others.
+    training windows join the first's (:meth:`GraspData.concat`): the split is ``dataset_dir``'s, and of the
+    others only the windows of its training (class, instance, pose) are used (:func:`matching_windows`), so
+    nothing of its held-out instances is trained on. The metadata's ``dataset`` and ``split`` are the first
+    benchmark's (``split.n_train`` counts every training window); ``dataset.also`` lists the others.
 
     The directory gets ``weights.pt``, ``model.onnx``, ``knn.npz`` and ``metadata.json`` (dataset
     manifest hash and seed, split, orientation method, training parameters and time, package version,
@@ -349,14 +359,21 @@ def train_model(
     t_start = time.perf_counter()
     p = {**DEFAULT_TRAINING, **(params or {})}
     a = {**DEFAULT_ARCH, **(arch or {})}
-    if data is None:
-        data = GraspData.concat([
-            load_grasp_data(d, orientation=orientation, size=int(a["size"]), cache_dir=cache_dir,
-                            progress=progress, scale=scale, window=window)
-            for d in [dataset_dir, *also]])
+    if data is not None and also:
+        raise ValueError("train_model: give `also` with dataset_dir, not with `data`")
+
+    def load(d: str | Path) -> GraspData:
+        return load_grasp_data(d, orientation=orientation, size=int(a["size"]), cache_dir=cache_dir,
+                               progress=progress, scale=scale, window=window)
+
+    data = load(dataset_dir) if data is None else data
+    extra = [load(d) for d in also]
     t_inputs = time.perf_counter() - t_start
+    # the split is the first benchmark's; the others add only the windows of its training (class, instance, pose)
     masks = split_windows(data, protocol)
     train = data.subset(masks["train"])
+    if extra:
+        train = GraspData.concat([train, *(e.subset(matching_windows(data, masks["train"], e)) for e in extra)])
     net, history = train_network(train.inputs, train.targets, seed=seed, arch=a, params=p, progress=progress)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -392,7 +409,7 @@ def train_model(
             "seed": data.meta.get("dataset_seed"),
             "n_recordings": data.meta.get("n_recordings"),
             "n_windows": len(data),
-            **({"also": data.meta["also"]} if "also" in data.meta else {}),
+            **({"also": train.meta["also"]} if extra else {}),
         },
         "split": {
             "protocol": protocol,
@@ -401,7 +418,7 @@ def train_model(
             "train_instances": instances(masks["train"]),
             "test_seen_instances": instances(masks["test_seen"]),
             "train_poses": sorted({str(pose) for pose in train.poses}),
-            "n_train": int(masks["train"].sum()),
+            "n_train": len(train),
             "n_test_seen": int(masks["test_seen"].sum()),
             "n_test_unseen": int(masks["test_unseen"].sum()),
         },
