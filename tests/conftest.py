@@ -30,3 +30,16 @@ def reference_decodes(real_dir: Path) -> list[dict]:
 def pen_recording_path(real_dir: Path) -> Path:
     """The short real DVS128 recording of a pen held at changing angles."""
     return real_dir / "colleenpamchen_jAER" / "DVS128-2017-03-21-short.aedat"
+
+
+@pytest.fixture(params=["compiled", "numpy"])
+def accel(request):
+    """Run the test once on the compiled loops (dvsgrasp._accel; skipped where they were not built) and once on
+    numpy's: the two must give the same answers."""
+    from dvsgrasp import _accel
+
+    if request.param == "compiled" and not _accel.BUILT:
+        pytest.skip("the optional compiled loops were not built (no C compiler at install time)")
+    before = _accel.use(request.param == "compiled")
+    yield request.param
+    _accel.use(before)

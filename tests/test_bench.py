@@ -5,7 +5,7 @@ from dvsgrasp.events import make_events
 from dvsgrasp.windows import BackgroundActivityFilter
 
 
-def test_reference_loop_filter_agrees_with_the_vectorised_one_across_batches():
+def test_reference_loop_filter_agrees_with_the_vectorised_one_across_batches(accel):
     rng = np.random.default_rng(3)
     n = 3000
     t = np.cumsum(rng.integers(0, 40, n))
@@ -38,3 +38,8 @@ def test_bench_reports_startup_and_keeps_a_history_line_per_run(tmp_path):
     assert len(t["per_recording"]) == 6 and t["median"] is not None and t["median"] > 0
     assert lines[-1]["time_to_command_ms"]["synthetic (6 classes)"] == t["median"]
     assert "time to command" in (tmp_path / "bench.md").read_text()
+    # which implementation of the hot loops ran is part of every result
+    from dvsgrasp import _accel
+
+    assert res["loops"] == lines[-1]["loops"] == _accel.name() and f"hot loops: {_accel.name()}" in (
+        tmp_path / "bench.md").read_text()

@@ -57,12 +57,12 @@ def test_time_windows_cover_fixed_spans_including_empty_ones():
 
 
 @pytest.mark.parametrize("dt", [0, 500, 5_000, 50_000])
-def test_background_activity_filter_matches_the_per_event_loop(dt):
+def test_background_activity_filter_matches_the_per_event_loop(dt, accel):
     ev = _random_events(seed=dt)
     assert np.array_equal(background_activity_filter(ev, (32, 24), dt, return_mask=True), _ba_loop(ev, 32, 24, dt))
 
 
-def test_streaming_filter_equals_filtering_the_whole_stream():
+def test_streaming_filter_equals_filtering_the_whole_stream(accel):
     ev = _random_events(n=7000, seed=3)
     whole = background_activity_filter(ev, (32, 24), 3000, return_mask=True)
     f = BackgroundActivityFilter((32, 24), 3000, span_share=None)  # a fixed support time
@@ -72,7 +72,7 @@ def test_streaming_filter_equals_filtering_the_whole_stream():
     assert np.array_equal(f.mask(ev), whole)
 
 
-def test_a_slow_window_gets_a_longer_support_time_and_the_loops_answer_at_it():
+def test_a_slow_window_gets_a_longer_support_time_and_the_loops_answer_at_it(accel):
     f = BackgroundActivityFilter((32, 24))  # the defaults: 10 ms, or a tenth of a window's span, at most 100 ms
     span = lambda us: make_events([0, us], [0, 1], [0, 0], [1, 1])  # noqa: E731
     assert [f.support_us(span(us)) for us in (20_000, 100_000, 300_000, 2_000_000)] == [10_000, 10_000, 30_000, 100_000]
@@ -97,7 +97,7 @@ def test_a_slow_window_gets_a_longer_support_time_and_the_loops_answer_at_it():
         BackgroundActivityFilter((32, 24), span_share=-0.1)
 
 
-def test_filter_drops_isolated_events_keeps_supported_ones_and_never_wraps_rows():
+def test_filter_drops_isolated_events_keeps_supported_ones_and_never_wraps_rows(accel):
     # an edge pixel (x = 31) and the next row's first pixel (x = 0) are not neighbours
     ev = make_events([0, 10, 20, 30, 40], [31, 0, 5, 6, 20], [3, 4, 10, 10, 10], [1, 1, 1, 0, 1])
     keep = background_activity_filter(ev, (32, 24), 1000, return_mask=True)
@@ -108,7 +108,7 @@ def test_filter_drops_isolated_events_keeps_supported_ones_and_never_wraps_rows(
     assert len(background_activity_filter(hot[:0], (32, 24), 1000)) == 0
 
 
-def test_filter_rejects_events_outside_the_sensor():
+def test_filter_rejects_events_outside_the_sensor(accel):
     with pytest.raises(ValueError):
         BackgroundActivityFilter((4, 4), 100).mask(make_events([0], [4], [0], [1]))
 
@@ -129,3 +129,37 @@ def test_hot_pixel_mask_finds_a_lone_busy_pixel_but_not_a_moving_edge():
     assert np.argwhere(mask).tolist() == [[2, 30]]
     kept = drop_pixels(ev, mask)
     assert len(kept) == n and not ((kept["x"] == 30) & (kept["y"] == 2)).any()
+
+
+def test_the_compiled_filter_gives_numpys_answer_on_a_real_stream_window_by_window(pen_recording_path):
+    from dvsgrasp import _accel
+    from dvsgrasp.io import read_events
+
+    if not _accel.BUILT:
+        pytest.skip("the optional compiled loops were not built (no C compiler at install time)")
+    rec = read_events(pen_recording_path)
+    out = {}
+    for on in (True, False):
+        before = _accel.use(on)
+        try:
+            f = BackgroundActivityFilter(rec.sensor_size)  # the pipeline's: memory across windows, slow windows longer
+            out[on] = (np.concatenate([f.mask(w) for _, w in count_windows(rec.events, 2000, partial=True)]),
+                       f._support.copy())
+        finally:
+            _accel.use(before)
+    assert np.array_equal(out[True][0], out[False][0]) and np.array_equal(out[True][1], out[False][1])
+    assert 0.3 < out[True][0].mean() < 1.0  # it drops noise, not everything
+
+
+def test_the_compiled_filter_refuses_a_bad_layout():
+    from dvsgrasp import _accel
+
+    if not _accel.BUILT:
+        pytest.skip("the optional compiled loops were not built (no C compiler at install time)")
+    ev = make_events([0, 1], [1, 2], [1, 1], [1, 1])
+    support = np.zeros(6 * 6, dtype=np.int64)
+    with pytest.raises(ValueError):  # records shorter than their fields
+        _accel._compiled.ba_filter(ev, 4, 0, 8, 10, support, 6, 10, np.empty(2, dtype=bool))
+    with pytest.raises(ValueError):  # an event beyond the memory's canvas
+        _accel._compiled.ba_filter(make_events([0], [9], [9], [1]), ev.dtype.itemsize, 0, 8, 10, support, 6, 10,
+                                   np.empty(1, dtype=bool))

@@ -3,7 +3,7 @@
 Each 2000-event window goes through the pipeline's stages, timed one by one on one core:
 
 ============== ============================================================================================
-``ba_filter``   the streaming background-activity filter (vectorised)
+``ba_filter``   the streaming background-activity filter (its compiled loop where it was built, else vectorised)
 ``select``      :func:`dvsgrasp.select.select_object`: is one object in view, and which events are it
 ``orientation`` :func:`dvsgrasp.estimate_orientation` of the object's events with the default method (``combined``:
                 object selection, PRST+NDIST: ROI → I_s → S(θ) → candidates → W_D, the candidates' extents);
@@ -36,6 +36,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
+from . import _accel
 from .events import Recording
 
 __all__ = ["bench_windows", "run_bench", "ba_filter_loop", "time_per_item", "time_to_command_ms", "startup_seconds",
@@ -204,6 +205,8 @@ def _run_bench(out: Path, real: Sequence[Path], model: Any, repeat: int, referen
         "machine": f"{platform.machine()} {platform.processor() or ''} ({os.cpu_count()} cores), "
                    f"{platform.python_implementation()} {platform.python_version()}, one core used".replace("  ", " "),
         "load_average_1min": os.getloadavg()[0] if hasattr(os, "getloadavg") else None,
+        # the hot loops' implementation: the optional compiled ones, or numpy's (dvsgrasp._accel)
+        "loops": _accel.name(),
         "sets": {},
     }
     result["startup_s"] = startup_seconds()
@@ -224,7 +227,7 @@ def _run_bench(out: Path, real: Sequence[Path], model: Any, repeat: int, referen
                 "time_to_command_ms": {"median": float(np.median(got)) if got else None, "per_recording": ttc},
             }
     lines = [f"Machine: {result['machine']}; 1-min load average {result['load_average_1min']:.2f} "
-             "(a busy machine inflates the numbers).", "",
+             f"(a busy machine inflates the numbers); hot loops: {result['loops']}.", "",
              "| windows | stage | median ms | p99 ms |", "|---|---|---:|---:|"]
     for label, r in result["sets"].items():
         for k, v in r["stages"].items():
@@ -245,8 +248,8 @@ def _run_bench(out: Path, real: Sequence[Path], model: Any, repeat: int, referen
     (out / "bench.json").write_text(json.dumps(result, indent=1))
     # one line per run, kept across runs, so that a regression shows
     history = {"time": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "version": _version(), "machine": result["machine"],
-               "load_average_1min": result["load_average_1min"], "startup_s": result["startup_s"],
-               "total_median_ms": {k: v["stages"]["total"]["median_ms"] for k, v in result["sets"].items()},
+               "load_average_1min": result["load_average_1min"], "loops": result["loops"],
+               "startup_s": result["startup_s"], "total_median_ms": {k: v["stages"]["total"]["median_ms"] for k, v in result["sets"].items()},
                "total_p99_ms": {k: v["stages"]["total"]["p99_ms"] for k, v in result["sets"].items()},
                "time_to_command_ms": {k: v["time_to_command_ms"]["median"] for k, v in result["sets"].items()}}
     with open(out / "bench_history.jsonl", "a") as f:

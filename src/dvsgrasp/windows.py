@@ -28,6 +28,7 @@ from typing import Any, Iterator
 
 import numpy as np
 
+from . import _accel
 from .events import check_events
 
 __all__ = [
@@ -162,7 +163,8 @@ class BackgroundActivityFilter:
     checks the event's own cell) and dv-processing's ``BackgroundActivityNoiseFilter``: the pixel's own past
     events give no support, so a hot pixel alone does not pass itself. The implementation is vectorised (one
     stable radix sort of 9 records per event and a running maximum) and gives exactly the per-event loop's
-    answer at the batch's support time (:meth:`support_us`).
+    answer at the batch's support time (:meth:`support_us`); where the optional compiled loops were built
+    (:mod:`dvsgrasp._accel`) that loop itself runs, compiled.
     """
 
     # neighbour offsets (dy, dx), the pixel itself excluded
@@ -205,6 +207,14 @@ class BackgroundActivityFilter:
         if n == 0:
             return np.zeros(0, dtype=bool)
         check_events(events, self.sensor_size, what="BackgroundActivityFilter", within_sensor=True)
+        fast = _accel.compiled()
+        if fast is not None:  # the per-event loop itself, compiled (dvsgrasp._accel): the same answer
+            keep = np.empty(n, dtype=bool)
+            ev = np.ascontiguousarray(events)
+            f = ev.dtype.fields
+            fast.ba_filter(ev, ev.dtype.itemsize, f["t"][1], f["x"][1], f["y"][1], self._support, self._w2,
+                           self.support_us(events), keep)
+            return keep
         t = events["t"]
         pix = (events["y"].astype(np.int32) + 1) * self._w2 + events["x"] + 1
         # Nine records per event, in stream order: a query at its own pixel, then an emission to each

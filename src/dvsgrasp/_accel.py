@@ -1,0 +1,42 @@
+"""Which implementation of a hot loop runs: the optional compiled one (``dvsgrasp._caccel``) or numpy's.
+
+The compiled loops are built by ``pip install`` where a C compiler is found (setup.py; nothing else is needed
+for them) and give exactly the numpy functions' answers, which stay the reference and the fallback. Set the
+environment variable ``DVSGRASP_ACCEL=0`` before importing dvsgrasp to run numpy's, or call :func:`use` (the
+tests compare both). ``dvsgrasp bench`` says which ran.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from types import ModuleType
+
+try:
+    from . import _caccel as _compiled
+except ImportError:  # no compiler at install time: numpy's loops
+    _compiled = None
+if sys.byteorder != "little":  # the loops read EVENT_DTYPE's little-endian fields as native integers
+    _compiled = None
+
+#: True when the compiled loops were built and import.
+BUILT: bool = _compiled is not None
+
+_on = BUILT and os.environ.get("DVSGRASP_ACCEL", "1").strip().lower() not in ("0", "false", "no", "off")
+
+
+def use(on: bool) -> bool:
+    """Turn the compiled loops on or off (on only takes where they were built); returns the previous setting."""
+    global _on
+    before, _on = _on, bool(on) and BUILT
+    return before
+
+
+def compiled() -> ModuleType | None:
+    """The compiled module when it is in use, else None (the caller runs its numpy loop)."""
+    return _compiled if _on else None
+
+
+def name() -> str:
+    """``"compiled"`` or ``"numpy"``: what the hot loops run on now (for reports)."""
+    return "compiled" if _on else "numpy"
