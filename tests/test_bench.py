@@ -29,8 +29,9 @@ def test_bench_reports_startup_and_keeps_a_history_line_per_run(tmp_path):
 
     for _ in range(2):
         res = run_bench(tmp_path, repeat=1, reference=False, echo=lambda s: None)
-    assert 0 < res["startup_s"] < 30
+    assert 0 < res["startup_s"] < 30 and 0 < res["first_window_s"] < 60
     lines = [json.loads(x) for x in (tmp_path / "bench_history.jsonl").read_text().splitlines()]
+    assert lines[-1]["first_window_s"] == res["first_window_s"]
     assert len(lines) == 2 and all(set(x["total_median_ms"]) == set(res["sets"]) for x in lines)
     assert "Start-up" in (tmp_path / "bench.md").read_text()
     # time to command: event time from each recording's first event to its command, kept in the history too

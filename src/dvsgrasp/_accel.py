@@ -1,7 +1,10 @@
 """Which implementation of a hot loop runs: the optional compiled one (``dvsgrasp._caccel``) or numpy's.
 
-The compiled loops are built by ``pip install`` where a C compiler is found (setup.py; nothing else is needed
-for them) and give exactly the numpy functions' answers, which stay the reference and the fallback. Set the
+Three loops: the background-activity filter (:class:`dvsgrasp.windows.BackgroundActivityFilter`), the object
+selection's connected components (:func:`dvsgrasp.select.components`) and PRST's distance transform
+(:func:`dvsgrasp.orientation._prst.smooth`). The compiled loops are built by ``pip install`` where a C compiler is
+found (setup.py; nothing else is needed for them) and give exactly the answers of the numpy and scipy code they
+stand in for, which stays the reference and the fallback; with them the run time imports no scipy. Set the
 environment variable ``DVSGRASP_ACCEL=0`` before importing dvsgrasp to run numpy's, or call :func:`use` (the
 tests compare both). ``dvsgrasp bench`` says which ran.
 """

@@ -15,7 +15,7 @@ Each 2000-event window goes through the pipeline's stages, timed one by one on o
 
 the time to command per set (the event time from a recording's first event to the pipeline's command: what a
 command waits for, as opposed to what it computes), the start-up time (a new process's ``import dvsgrasp`` and
-loading the shipped model), and, in the same run, the
+loading the shipped model, and until its first window's decision), and, in the same run, the
 straightforward reference: a per-event loop for the filter (as jAER's Java
 does, here in Python) and the orientation written the plain way (scipy reflecting the image once per axis,
 :func:`dvsgrasp.orientation._reference.straightforward_prst`), followed by the same grasp stages.
@@ -210,6 +210,7 @@ def _run_bench(out: Path, real: Sequence[Path], model: Any, repeat: int, referen
         "sets": {},
     }
     result["startup_s"] = startup_seconds()
+    result["first_window_s"] = startup_seconds(first_window=True)
     with threadpool_limits(1):
         for ws in bench_windows(real):
             echo(f"timing {len(ws.raw)} windows: {ws.label} ...")
@@ -242,14 +243,16 @@ def _run_bench(out: Path, real: Sequence[Path], model: Any, repeat: int, referen
             r["speedup_vs_reference"] = ratio
             lines.append(f"| {label} | **speed-up over the reference** | {ratio:.1f}x | |")
     lines.append(f"\nStart-up (a new process: `import dvsgrasp` and loading the shipped model), median of 3: "
-                 f"{result['startup_s']:.3f} s")
+                 f"{result['startup_s']:.3f} s; to the first window's decision of a new pipeline: "
+                 f"{result['first_window_s']:.3f} s")
     table = "\n".join(lines) + "\n"
     (out / "bench.md").write_text(table)
     (out / "bench.json").write_text(json.dumps(result, indent=1))
     # one line per run, kept across runs, so that a regression shows
     history = {"time": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "version": _version(), "machine": result["machine"],
                "load_average_1min": result["load_average_1min"], "loops": result["loops"],
-               "startup_s": result["startup_s"], "total_median_ms": {k: v["stages"]["total"]["median_ms"] for k, v in result["sets"].items()},
+               "startup_s": result["startup_s"], "first_window_s": result["first_window_s"],
+               "total_median_ms": {k: v["stages"]["total"]["median_ms"] for k, v in result["sets"].items()},
                "total_p99_ms": {k: v["stages"]["total"]["p99_ms"] for k, v in result["sets"].items()},
                "time_to_command_ms": {k: v["time_to_command_ms"]["median"] for k, v in result["sets"].items()}}
     with open(out / "bench_history.jsonl", "a") as f:
@@ -266,14 +269,19 @@ def _version() -> str:
     return __version__
 
 
-def startup_seconds(runs: int = 3) -> float:
+def startup_seconds(runs: int = 3, first_window: bool = False) -> float:
     """Median wall time of a new Python process's ``import dvsgrasp`` plus loading the shipped model (the
-    interpreter's own start not counted)."""
+    interpreter's own start not counted); with ``first_window``, until the first 2000-event window's decision of
+    a new :class:`~dvsgrasp.Pipeline` (a synthetic bar): what a hand waits for after switching on."""
     import subprocess
     import sys
 
-    code = ("import time; t = time.perf_counter(); import dvsgrasp; dvsgrasp.load_model(); "
-            "print(time.perf_counter() - t)")
+    code = "import time; t = time.perf_counter(); import dvsgrasp; m = dvsgrasp.load_model(); "
+    if first_window:
+        code += ("import numpy as np; r = np.random.default_rng(0); s = r.uniform(-30, 30, 2000); "
+                 "ev = dvsgrasp.make_events(np.arange(2000) * 10, 64 + 0.3 * s + r.normal(0, 1, 2000), 64 + s, "
+                 "r.integers(0, 2, 2000)); assert len(dvsgrasp.Pipeline((128, 128), model=m).feed(ev)) == 1; ")
+    code += "print(time.perf_counter() - t)"
     times = [float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                                   timeout=120).stdout) for _ in range(runs)]
     return float(np.median(times))

@@ -37,7 +37,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import ndimage
+
+from . import _accel
 
 __all__ = ["Selection", "select_object", "components", "DEFAULT_GROW_PX", "DEFAULT_MIN_SHARE", "DEFAULT_MAX_GAP",
            "DEFAULT_MAX_COVERAGE", "DEFAULT_LINE_STD_PX", "MIN_SELECTED"]
@@ -116,6 +117,12 @@ def components(events: np.ndarray, sensor_size: tuple[int, int], grow: int) -> t
     Returns ``(per_event, counts, labels)``: each event's component (1..K), the events per component (index 0,
     the background, holds 0) and the ``(height, width)`` label image (0 outside the dilated pixels).
     """
+    return _components(events, sensor_size, grow)[:3]
+
+
+def _components(events: np.ndarray, sensor_size: tuple[int, int], grow: int
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`components` and the components' boxes (:func:`_label`)."""
     w, h = int(sensor_size[0]), int(sensor_size[1])
     x = events["x"].astype(np.intp)
     y = events["y"].astype(np.intp)
@@ -123,14 +130,33 @@ def components(events: np.ndarray, sensor_size: tuple[int, int], grow: int) -> t
     fired[y, x] = True
     if grow > 0:
         fired = _dilate(fired, grow)
-    lab, n_lab = ndimage.label(fired, structure=_EIGHT)
+    lab, boxes = _label(fired)
     per_event = lab[y, x]
-    counts = np.bincount(per_event, minlength=n_lab + 1)
+    counts = np.bincount(per_event, minlength=len(boxes) + 1)
     counts[0] = 0
-    return per_event, counts, lab
+    return per_event, counts, lab, boxes
 
 
-def _lines_across(events: np.ndarray, per_event: np.ndarray, counts: np.ndarray, boxes: list, sensor_size: tuple[int, int],
+def _label(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``scipy.ndimage.label`` (8-connected) and ``find_objects`` of a 2-D bool mask: the label image (int32, 1..K
+    in the raster order of each component's first pixel) and the boxes, (K, 4) int ``(row start, row stop, column
+    start, column stop)``, stops exclusive. The compiled loop where it was built (dvsgrasp._accel: the same
+    numbers, and scipy is not imported at run time), else scipy's."""
+    h, w = mask.shape
+    fast = _accel.compiled()
+    if fast is not None:
+        lab = np.empty((h, w), dtype=np.int32)
+        _, boxes = fast.label8(np.ascontiguousarray(mask, dtype=np.uint8), h, w, lab)
+        return lab, np.frombuffer(boxes, dtype=np.int32).reshape(-1, 4)
+    from scipy import ndimage  # 0.3 s to import in a new process: only where the compiled loops are missing
+
+    lab, n_lab = ndimage.label(mask, structure=_EIGHT)
+    boxes = np.array([(b[0].start, b[0].stop, b[1].start, b[1].stop) for b in ndimage.find_objects(lab)],
+                     dtype=np.int32).reshape(-1, 4)
+    return lab.astype(np.int32, copy=False), boxes
+
+
+def _lines_across(events: np.ndarray, per_event: np.ndarray, counts: np.ndarray, boxes: np.ndarray, sensor_size: tuple[int, int],
                   max_std: float) -> np.ndarray:
     """Per component (index 0: the background, never a line): is it a straight edge across the view — it reaches the
     sensor's border on two sides and its events spread less than ``max_std`` pixels across their principal axis?"""
@@ -138,11 +164,8 @@ def _lines_across(events: np.ndarray, per_event: np.ndarray, counts: np.ndarray,
     n = len(counts)
     line = np.zeros(n, dtype=bool)
     touches = np.zeros(n, dtype=np.int64)
-    for j, b in enumerate(boxes, start=1):
-        if b is None:
-            continue
-        by, bx = b
-        touches[j] = int(bx.start == 0) + int(bx.stop == w) + int(by.start == 0) + int(by.stop == h)
+    touches[1:] = ((boxes[:, 2] == 0).astype(np.int64) + (boxes[:, 3] == w) + (boxes[:, 0] == 0)
+                   + (boxes[:, 1] == h))
     cand = np.flatnonzero(touches >= 2)
     if len(cand) == 0:
         return line
@@ -203,9 +226,8 @@ def select_object(
         return Selection(np.zeros(0, dtype=bool), 0.0, 0, 0, 0.0, "")
     w, h = int(sensor_size[0]), int(sensor_size[1])
     grow = max(1, int(round(grow_px * max(w, h) / 128.0)))
-    per_event, counts, lab = components(events, (w, h), grow)
+    per_event, counts, lab, boxes = _components(events, (w, h), grow)
     n_lab = len(counts) - 1
-    boxes = ndimage.find_objects(lab) if n_lab > 1 else []
     # one component is the object whatever its shape; with several, a straight edge across the view is not
     line = (_lines_across(events, per_event, counts, boxes, (w, h), line_std_px * max(w, h) / 128.0) if n_lab > 1
             else np.zeros(n_lab + 1, dtype=bool))
@@ -215,14 +237,14 @@ def select_object(
     keep = (counts >= min_share * counts[core]) & ~line
     keep[0] = False
     if n_lab > 1 and keep.sum() > 1:
-        cy, cx = boxes[core - 1]
-        reach = max_gap * np.hypot(cy.stop - cy.start, cx.stop - cx.start)
+        cy0, cy1, cx0, cx1 = (int(v) for v in boxes[core - 1])
+        reach = max_gap * np.hypot(cy1 - cy0, cx1 - cx0)
         for j in np.flatnonzero(keep):
             if j == core:
                 continue
-            by, bx = boxes[j - 1]
-            gap_y = max(by.start - cy.stop, cy.start - by.stop, 0)
-            gap_x = max(bx.start - cx.stop, cx.start - bx.stop, 0)
+            by0, by1, bx0, bx1 = (int(v) for v in boxes[j - 1])
+            gap_y = max(by0 - cy1, cy0 - by1, 0)
+            gap_x = max(bx0 - cx1, cx0 - bx1, 0)
             if np.hypot(gap_x, gap_y) > reach:
                 keep[j] = False  # a second object, further away than the object's own size
     mask = keep[per_event]

@@ -34,7 +34,8 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from scipy import ndimage as ndi
+
+from .. import _accel
 
 __all__ = [
     "PrstTables",
@@ -189,9 +190,17 @@ def smooth(image: np.ndarray, sigma: float = DEFAULT_SIGMA) -> np.ndarray:
     size = image.shape[0]
     if image.ndim != 2 or image.shape[1] != size:
         raise ValueError(f"expected a square image, got shape {image.shape}")
-    ft = ndi.distance_transform_edt(image == 0, return_distances=False, return_indices=True)
-    d = ft - _grid_indices(size)
-    d2 = d[0] * d[0] + d[1] * d[1]  # integer squared distances: a table look-up replaces sqrt and exp
+    # integer squared distances: a table look-up replaces sqrt and exp
+    fast = _accel.compiled()
+    if fast is not None:  # the exact distance transform, compiled (dvsgrasp._accel): the same integers
+        d2 = np.empty((size, size), dtype=np.int32)
+        fast.sqdist(np.ascontiguousarray(image != 0, dtype=np.uint8), size, size, d2)
+    else:
+        from scipy import ndimage as ndi  # 0.3 s to import in a new process: only without the compiled loops
+
+        ft = ndi.distance_transform_edt(image == 0, return_distances=False, return_indices=True)
+        d = ft - _grid_indices(size)
+        d2 = d[0] * d[0] + d[1] * d[1]
     return _gauss_lut(size, float(sigma))[d2]
 
 
@@ -349,6 +358,8 @@ def symmetry_curve_reference(
     ru, rv = np.meshgrid(centres - eu, centres - ev)
     disc = ru * ru + rv * rv <= radius * radius
     centre_idx = np.array([ev - 0.5, eu - 0.5])  # index space (row, col) = (v, u); a centre is at index + 0.5
+    from scipy import ndimage as ndi  # the reference only
+
     out = np.empty(len(axes_deg))
     for i, a in enumerate(np.radians(np.asarray(axes_deg, dtype=np.float64))):
         c, s = np.cos(a), np.sin(a)

@@ -1,0 +1,94 @@
+"""The optional compiled loops (dvsgrasp._accel) give exactly the answers of the numpy/scipy code they stand in for."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from dvsgrasp import _accel
+
+pytestmark = pytest.mark.skipif(not _accel.BUILT, reason="the optional compiled loops were not built (no C compiler "
+                                "at install time)")
+
+
+def _masks():
+    rng = np.random.default_rng(0)
+    from scipy import ndimage
+
+    yield np.zeros((5, 7), dtype=bool)
+    yield np.ones((4, 9), dtype=bool)
+    yield np.ones((1, 12), dtype=bool)
+    yield np.ones((12, 1), dtype=bool)
+    yield (np.indices((9, 11)).sum(axis=0) % 2 == 0)  # a checkerboard: one component by its corners
+    yield np.eye(10, dtype=bool)[::-1]  # an anti-diagonal: joined only by 8-connectivity
+    for _ in range(300):
+        h, w = (int(v) for v in rng.integers(1, 70, 2))
+        if rng.random() < 0.5:
+            yield rng.random((h, w)) < rng.uniform(0.02, 0.7)
+        else:
+            yield ndimage.binary_dilation(rng.random((h, w)) < 0.01, iterations=int(rng.integers(1, 4)))
+
+
+def test_the_compiled_labelling_numbers_components_and_boxes_as_scipy():
+    from scipy import ndimage
+
+    from dvsgrasp.select import _label
+
+    for m in _masks():
+        before = _accel.use(True)
+        try:
+            lab, boxes = _label(m)
+        finally:
+            _accel.use(before)
+        ref = ndimage.label(m, structure=np.ones((3, 3), dtype=bool))[0]
+        objs = [(b[0].start, b[0].stop, b[1].start, b[1].stop) for b in ndimage.find_objects(ref)]
+        assert np.array_equal(lab, ref) and boxes.tolist() == [list(b) for b in objs]
+
+
+def test_the_compiled_distance_transform_is_scipys_squared():
+    from scipy import ndimage
+
+    for m in _masks():
+        if not m.any():
+            continue
+        h, w = m.shape
+        d2 = np.empty((h, w), dtype=np.int32)
+        _accel._compiled.sqdist(m.astype(np.uint8), h, w, d2)
+        ref = ndimage.distance_transform_edt(~m)
+        assert np.array_equal(d2, np.rint(ref**2).astype(np.int64))
+    with pytest.raises(ValueError):  # no pixel to measure from
+        _accel._compiled.sqdist(np.zeros(4, dtype=np.uint8), 2, 2, np.empty(4, dtype=np.int32))
+    with pytest.raises(ValueError):  # buffers that do not fit the shape
+        _accel._compiled.label8(np.zeros(4, dtype=np.uint8), 3, 2, np.empty(6, dtype=np.int32))
+
+
+def test_the_window_chain_gives_the_same_results_on_both(pen_recording_path):
+    from dvsgrasp.chain import WindowChain
+    from dvsgrasp.io import read_events
+
+    rec = read_events(pen_recording_path)
+    out = {}
+    for on in (True, False):
+        before = _accel.use(on)
+        try:
+            chain = WindowChain(rec.sensor_size, input_kwargs={"size": 64})
+            out[on] = [(r.kept, r.orientation.angle_deg if r.orientation is not None else None,
+                        r.orientation.reliable if r.orientation is not None else None, r.input)
+                       for _, _, r in chain.windows(rec, 2000)]
+        finally:
+            _accel.use(before)
+    assert len(out[True]) == len(out[False]) > 50
+    for a, b in zip(out[True], out[False]):
+        assert np.array_equal(a[0], b[0]) and a[1:3] == b[1:3]
+        assert (a[3] is None) == (b[3] is None) and (a[3] is None or np.array_equal(a[3], b[3]))
+
+
+def test_the_run_time_imports_no_scipy_where_the_loops_are_compiled():
+    import subprocess
+    import sys
+
+    code = ("import sys, numpy as np, dvsgrasp; p = dvsgrasp.Pipeline((128, 128)); rng = np.random.default_rng(0); "
+            "s = rng.uniform(-30, 30, 4000); p.feed(dvsgrasp.make_events(np.arange(4000) * 10, 64 + 0.3 * s, "
+            "64 + s, rng.integers(0, 2, 4000))); print(p.stats.windows, any(m.startswith('scipy') for m in sys.modules))")
+    got = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=120).stdout
+    assert got.split() == ["2", "False"]
