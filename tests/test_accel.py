@@ -60,6 +60,10 @@ def test_the_compiled_distance_transform_is_scipys_squared():
         _accel._compiled.sqdist(np.zeros(4, dtype=np.uint8), 2, 2, np.empty(4, dtype=np.int32))
     with pytest.raises(ValueError):  # buffers that do not fit the shape
         _accel._compiled.label8(np.zeros(4, dtype=np.uint8), 3, 2, np.empty(6, dtype=np.int32))
+    with pytest.raises(ValueError):  # a shape whose product would overflow
+        _accel._compiled.label8(np.ones(12, dtype=np.uint8), 2**62 + 3, 4, np.empty(12, dtype=np.int32))
+    with pytest.raises(ValueError):
+        _accel._compiled.sqdist(np.ones(12, dtype=np.uint8), 2**62 + 3, 4, np.empty(12, dtype=np.int32))
 
 
 def test_the_window_chain_gives_the_same_results_on_both(pen_recording_path):
@@ -84,11 +88,14 @@ def test_the_window_chain_gives_the_same_results_on_both(pen_recording_path):
 
 
 def test_the_run_time_imports_no_scipy_where_the_loops_are_compiled():
+    import os
     import subprocess
     import sys
 
     code = ("import sys, numpy as np, dvsgrasp; p = dvsgrasp.Pipeline((128, 128)); rng = np.random.default_rng(0); "
             "s = rng.uniform(-30, 30, 4000); p.feed(dvsgrasp.make_events(np.arange(4000) * 10, 64 + 0.3 * s, "
             "64 + s, rng.integers(0, 2, 4000))); print(p.stats.windows, any(m.startswith('scipy') for m in sys.modules))")
-    got = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=120).stdout
+    env = {**os.environ, "DVSGRASP_ACCEL": "1"}  # the compiled loops on, whatever the calling shell asked for
+    got = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=120,
+                         env=env).stdout
     assert got.split() == ["2", "False"]

@@ -160,6 +160,8 @@ def test_the_compiled_filter_refuses_a_bad_layout():
     support = np.zeros(6 * 6, dtype=np.int64)
     with pytest.raises(ValueError):  # records shorter than their fields
         _accel._compiled.ba_filter(ev, 4, 0, 8, 10, support, 6, 10, np.empty(2, dtype=bool))
+    with pytest.raises(ValueError):  # an offset whose sum with the field's size would overflow
+        _accel._compiled.ba_filter(ev, 13, 2**63 - 4, 8, 10, support, 6, 10, np.empty(2, dtype=bool))
     with pytest.raises(ValueError):  # an event beyond the memory's canvas
         _accel._compiled.ba_filter(make_events([0], [9], [9], [1]), ev.dtype.itemsize, 0, 8, 10, support, 6, 10,
                                    np.empty(1, dtype=bool))

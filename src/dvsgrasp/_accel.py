@@ -21,6 +21,10 @@ except ImportError:  # no compiler at install time: numpy's loops
     _compiled = None
 if sys.byteorder != "little":  # the loops read EVENT_DTYPE's little-endian fields as native integers
     _compiled = None
+#: The compiled functions this version of the package calls: an older in-place build that lacks one is not used.
+FUNCTIONS = ("ba_filter", "label8", "sqdist")
+if _compiled is not None and not all(hasattr(_compiled, f) for f in FUNCTIONS):
+    _compiled = None
 
 #: True when the compiled loops were built and import.
 BUILT: bool = _compiled is not None

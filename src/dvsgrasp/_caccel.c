@@ -26,8 +26,9 @@ static PyObject *ba_filter(PyObject *self, PyObject *args) {
     Py_ssize_t n = itemsize > 0 ? ev.len / itemsize : 0;
     Py_ssize_t cells = sup.len / (Py_ssize_t)sizeof(int64_t);
     PyObject *result = NULL;
-    if (itemsize <= 0 || off_t < 0 || off_x < 0 || off_y < 0 || off_t + 8 > itemsize || off_x + 2 > itemsize ||
-        off_y + 2 > itemsize || keep.len < n || w2 < 3) {
+    /* each field inside a record (written so that no sum can overflow) */
+    if (itemsize < 8 || off_t < 0 || off_x < 0 || off_y < 0 || off_t > itemsize - 8 || off_x > itemsize - 2 ||
+        off_y > itemsize - 2 || keep.len < n || w2 < 3) {
         PyErr_SetString(PyExc_ValueError, "ba_filter: inconsistent buffer layout");
         goto done;
     }
@@ -47,7 +48,8 @@ static PyObject *ba_filter(PyObject *self, PyObject *args) {
                 PyErr_SetString(PyExc_ValueError, "ba_filter: an event lies outside the sensor");
                 goto done;
             }
-            k[i] = (unsigned char)(t - s[p] <= dt);
+            /* the difference wraps as numpy's int64 does (unsigned arithmetic: no undefined overflow) */
+            k[i] = (unsigned char)((int64_t)((uint64_t)t - (uint64_t)s[p]) <= dt);
             for (int j = 0; j < 8; j++) s[p + off[j]] = t;
         }
     }
@@ -83,7 +85,8 @@ static PyObject *label8(PyObject *self, PyObject *args) {
     if (!PyArg_ParseTuple(args, "y*nnw*", &m, &h, &w, &lab)) return NULL;
     PyObject *result = NULL;
     int32_t *parent = NULL, *final = NULL;
-    if (h < 1 || w < 1 || m.len != h * w || lab.len != h * w * (Py_ssize_t)sizeof(int32_t) || h * w >= INT32_MAX) {
+    /* the size first, before any product can overflow */
+    if (h < 1 || w < 1 || h > (INT32_MAX - 1) / w || m.len != h * w || lab.len != h * w * (Py_ssize_t)sizeof(int32_t)) {
         PyErr_SetString(PyExc_ValueError, "label8: inconsistent buffer sizes");
         goto done;
     }
@@ -191,7 +194,9 @@ static PyObject *sqdist(PyObject *self, PyObject *args) {
     int64_t *g = NULL, *f = NULL;
     Py_ssize_t *v = NULL;
     double *z = NULL;
-    if (h < 1 || w < 1 || m.len != h * w || out.len != h * w * (Py_ssize_t)sizeof(int32_t) || h > 46340 || w > 46340) {
+    /* the size first, before any product can overflow: every squared distance must fit an int32 */
+    if (h < 1 || w < 1 || h > 32768 || w > 32768 || (int64_t)(h - 1) * (h - 1) + (int64_t)(w - 1) * (w - 1) >= INT32_MAX ||
+        m.len != h * w || out.len != h * w * (Py_ssize_t)sizeof(int32_t)) {
         PyErr_SetString(PyExc_ValueError, "sqdist: inconsistent buffer sizes");
         goto done;
     }

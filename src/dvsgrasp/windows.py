@@ -212,8 +212,9 @@ class BackgroundActivityFilter:
             keep = np.empty(n, dtype=bool)
             ev = np.ascontiguousarray(events)
             f = ev.dtype.fields
+            # a support time beyond int64 passes every event either way
             fast.ba_filter(ev, ev.dtype.itemsize, f["t"][1], f["x"][1], f["y"][1], self._support, self._w2,
-                           self.support_us(events), keep)
+                           min(self.support_us(events), 2**63 - 1), keep)
             return keep
         t = events["t"]
         pix = (events["y"].astype(np.int32) + 1) * self._w2 + events["x"] + 1
