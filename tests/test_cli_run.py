@@ -56,12 +56,17 @@ def test_chunking_and_classifier_options(pen_file, capsys):
 def test_the_sequential_rule_from_the_command_line_commands_no_later(pen_file, capsys):
     path, _ = pen_file
     finals = []
-    for extra in ([], ["--min-evidence", "18.4"]):
+    for extra in (["--min-evidence", "off"], [], ["--min-evidence", "30"]):
         assert main(["run", str(path), "--json", *extra]) == 0
         finals.append(json.loads(capsys.readouterr().out.splitlines()[-1])["decision"])
-    today, sequential = finals
-    assert today["issued"] and sequential["issued"] and sequential["grasp"] == today["grasp"]
-    assert sequential["windows"][-1] <= today["windows"][-1] and sequential["evidence"] >= 18.4
+    off, default, strict = finals
+    assert off["issued"] and default["issued"] and default["grasp"] == off["grasp"]
+    # the default is the sequential rule at two saturated windows: never later than three windows
+    assert default["windows"][-1] <= off["windows"][-1] and default["evidence"] >= 18.4
+    # 30 is more than three saturated windows carry (27.6): the rule never fires before the ordinary one
+    assert strict["windows"] == off["windows"]
+    with pytest.raises(SystemExit):
+        main(["run", str(path), "--min-evidence", "0"])
 
 
 def test_run_over_files_on_two_processes_prints_what_a_serial_run_prints(pen_file, tmp_path, capsys):

@@ -103,8 +103,9 @@ def test_the_sequential_rule_commands_after_two_saturated_windows_not_one():
     d = f.add(_w(1, 31.0, p=1.0))
     assert d is not None and d.issued and d.n_windows == 2 and "sequential" in d.reason
     assert d.evidence == pytest.approx(2 * math.log((1 - 1e-4) / 1e-4), abs=1e-3)  # each window clipped
-    # today's rule (min_evidence None) waits for the third window on the same windows
-    f0 = Fuser(PipelineConfig(min_windows=3))
+    assert PipelineConfig().min_evidence == 18.4  # the default: two saturated windows
+    # without the sequential rule (min_evidence None) the fuser waits for the third window on the same windows
+    f0 = Fuser(PipelineConfig(min_windows=3, min_evidence=None))
     assert f0.add(_w(0, 30.0, p=1.0)) is None and f0.add(_w(1, 31.0, p=1.0)) is None
     d0 = f0.add(_w(2, 30.0, p=1.0))
     assert d0.issued and d0.reason == "recent windows agree" and d0.evidence > d.evidence

@@ -55,6 +55,10 @@ from .select import DEFAULT_MAX_COVERAGE
 #: The sequential rule's clip of a window's probability (:attr:`PipelineConfig.min_evidence`): a float32 sigmoid
 #: saturates at 1.0, and a saturated window must not carry unbounded evidence.
 EVIDENCE_CLIP = 1e-4
+#: The sequential rule's default threshold: the evidence of two saturated windows (each at most
+#: ``log((1 − c) / c)`` = 9.21 for c = ``EVIDENCE_CLIP``; 18.4 sits a hair below their sum so that rounding cannot
+#: matter). Not tuned: the value a rule "two windows, each all but certain" gives (docs/pipeline.md).
+DEFAULT_MIN_EVIDENCE = 18.4
 
 
 def axis_mean(angles_deg: Sequence[float], weights: Sequence[float] | None = None) -> tuple[float, float]:
@@ -96,11 +100,12 @@ class PipelineConfig:
     fuse_windows : the fused decision looks at the most recent this-many usable windows.
     min_windows : fewest usable windows before a command may issue.
     min_confidence : the fused probability of the chosen grasp must reach this.
-    min_evidence : the sequential rule (ours; ``None``: off, the default; docs/pipeline.md). A command may also
+    min_evidence : the sequential rule (ours; ``None`` turns it off; docs/pipeline.md). A command may also
         issue before ``min_windows`` windows, from two on, once the fused windows' evidence for the fused grasp —
         the sum over them of its log-odds, ``log(p / (1 − p))`` with p clipped to [``EVIDENCE_CLIP``,
         1 − ``EVIDENCE_CLIP``] — reaches this; the angle spread, the agreement and ``min_confidence`` hold as always.
-        One window carries at most ``log((1 − c) / c)`` = 9.21 for c = 1e-4, so 18.4 asks for two saturated windows.
+        One window carries at most ``log((1 − c) / c)`` = 9.21 for c = 1e-4, so the default
+        (``DEFAULT_MIN_EVIDENCE`` = 18.4) asks for two saturated windows.
     min_agreement : fraction of the fused windows whose own grasp equals the fused grasp.
     max_spread_deg : circular spread of the fused windows' angles must not exceed this.
     rearm_us : for a live stream: this long (event time, µs) after a command, a new approach begins and the next
@@ -116,7 +121,7 @@ class PipelineConfig:
     fuse_windows: int = 5
     min_windows: int = 3
     min_confidence: float = 0.95
-    min_evidence: float | None = None
+    min_evidence: float | None = DEFAULT_MIN_EVIDENCE
     min_agreement: float = 0.6
     max_spread_deg: float = 5.0
     rearm_us: int | None = None

@@ -8,8 +8,8 @@ import sys
 from typing import Any
 
 from ..errors import DvsGraspError
-from ._types import (add_layout_args, add_scheduler_arg, layout_kwargs, nonnegative_float, positive_float, positive_int,
-                     window_size)
+from ._types import (add_layout_args, add_scheduler_arg, layout_kwargs, nonnegative_float,
+                     positive_float_or_off, positive_int, window_size)
 
 
 def _classifier(kind: str, model_dir: str | None) -> Any:
@@ -22,8 +22,10 @@ def _config(args: argparse.Namespace) -> Any:
     from ..pipeline import PipelineConfig
 
     rearm = getattr(args, "rearm", None)
+    ev = getattr(args, "min_evidence", None)  # None: not given, the config's default; "off": no sequential rule
+    more = {} if ev is None else {"min_evidence": None if ev == "off" else ev}
     return PipelineConfig(n_events=args.window, orientation=args.orientation, grasp_rule=args.grasp_rule,
-                          min_evidence=args.min_evidence, rearm_us=None if rearm is None else int(rearm * 1e6))
+                          rearm_us=None if rearm is None else int(rearm * 1e6), **more)
 
 
 def _add_out_and_real(p: argparse.ArgumentParser, default_out: str) -> None:
@@ -165,9 +167,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--rearm", type=nonnegative_float, metavar="SECONDS",
                    help="for live streams: a new approach (and command) may begin this long after a command; "
                    "each command is printed as it issues")
-    p.add_argument("--min-evidence", type=positive_float, metavar="E",
+    p.add_argument("--min-evidence", type=positive_float_or_off, metavar="E",
                    help="the sequential rule: command after two windows once their summed log-odds for the grasp "
-                   "reach E (18.4: two saturated windows; default off, docs/pipeline.md)")
+                   "reach E (default: PipelineConfig's, two saturated windows; 'off': wait for three windows; "
+                   "docs/pipeline.md)")
     p.add_argument("--realtime", action="store_true", help="replay at the recording's own pace")
     p.add_argument("--udp", metavar="HOST:PORT", help="send the hand commands as JSON over UDP")
     p.add_argument("--json", action="store_true", help="one JSON line per window, then one per file")

@@ -28,6 +28,11 @@ nonnegative_float = _number(float, 0.0, True, "a number >= 0")
 window_size = _number(int, 10, True, "at least 10 events per window")
 
 
+def positive_float_or_off(text: str) -> float | str:
+    """A number > 0, or the string ``"off"``: a threshold that can be turned off."""
+    return "off" if text.strip().lower() == "off" else positive_float(text)
+
+
 def sensor_size(text: str) -> tuple[int, int]:
     """``"240x180"`` → ``(240, 180)``."""
     try:

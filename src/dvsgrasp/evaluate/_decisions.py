@@ -49,7 +49,7 @@ GRID = {
 
 
 #: The sequential rule (:attr:`~dvsgrasp.pipeline.PipelineConfig.min_evidence`) swept at the other defaults: None is
-#: today's rule; 9.2 is the most evidence one window carries (its probability clipped at 1 − 1e-4), 18.4 two such
+#: the rule off (three windows); 9.2 is the most evidence one window carries (its probability clipped at 1 − 1e-4), 18.4 two such
 #: windows. The rule always needs two windows (a single angle cannot show that it holds). Beside it, today's rule
 #: with two windows instead of three.
 SEQUENTIAL = ({"min_windows": (3,), "min_evidence": (None, 6.9, 9.2, 13.8, 18.4)},
@@ -287,7 +287,8 @@ def write_decisions_report(dw: DecisionWindows, report_dir: str | Path, max_wron
              "", "| setting | split | approaches | commands issued | wrong commands | wrong grasp | wrong angle | "
                  "time to command (ms) |",
              "|---|---|---:|---:|---:|---:|---:|---:|"]
-    tables = [(f"defaults (PipelineConfig, grasp_rule={base.grasp_rule})", at), ("chosen on seen", chosen_all)]
+    tables = [(f"defaults (PipelineConfig, grasp_rule={base.grasp_rule}, min_evidence={base.min_evidence})", at),
+              ("chosen on seen", chosen_all)]
     tables += [(f"defaults with grasp_rule={rule}", t) for rule, t in other.items()]
     tables += [("defaults, split for validation", at_v_defaults),
                (f"chosen on the validation split ({VALIDATION})", at_v)]
@@ -298,8 +299,10 @@ def write_decisions_report(dw: DecisionWindows, report_dir: str | Path, max_wron
                          f"{r['wrong_angle']} | {r['time_to_command_ms']:.1f} |")
     lines += ["", "## Time to command: the sequential rule", "",
               "A command may issue before `min_windows` windows once the fused windows' summed log-odds for the "
-              "grasp reach `min_evidence` (two windows at least; the other thresholds at their defaults). "
-              "The ratio is the time to command over that of the defaults on the same split.", "",
+              "grasp reach `min_evidence` (two windows at least; the other thresholds at their defaults; "
+              f"the default is {base.min_evidence if base.min_evidence is None else f'{base.min_evidence:g}'}). "
+              f"The ratio is the time to command over that of `min_windows` {base.min_windows} with the rule off "
+              "on the same split.", "",
               "| min_windows | min_evidence | split | commands issued | wrong commands | time to command (ms) | ratio |",
               "|---:|---:|---|---:|---:|---:|---:|"]
     ref = {r["split"]: r["time_to_command_ms"] for r in sequential
