@@ -207,8 +207,8 @@ class Fuser:
 
     A window is usable when its orientation is reliable and its scores exist. A window that shows no object (a
     scene) breaks the approach: the windows before it are dropped. The fuser keeps the
-    most recent ``fuse_windows`` usable windows and issues once all of: at least ``min_windows`` of them,
-    their angles' circular spread ≤ ``max_spread_deg``, the vote for the fused grasp (the mean scores decided by
+    most recent ``fuse_windows`` usable windows and issues once all of: at least ``min_windows`` of them (or two
+    whose evidence for the fused grasp reaches ``min_evidence``: the sequential rule), their angles' circular spread ≤ ``max_spread_deg``, the vote for the fused grasp (the mean scores decided by
     ``grasp_rule``: :func:`dvsgrasp.grasp.decide`) ≥ ``min_agreement`` and its probability ≥ ``min_confidence``. After issuing it stays
     silent until :meth:`reset` (one command per approach).
     """
@@ -244,7 +244,10 @@ class Fuser:
         # two windows at least: a single angle cannot show that it holds (the spread check needs two)
         sequential = cfg.min_evidence is not None and len(recent) >= 2 and evidence >= cfg.min_evidence
         if len(recent) < cfg.min_windows and not sequential:
-            problems.append(f"only {len(recent)} usable window(s), need {cfg.min_windows}")
+            why = f"only {len(recent)} usable window(s), need {cfg.min_windows}"
+            if cfg.min_evidence is not None and len(recent) >= 2:  # the sequential rule could have let them through
+                why += f" (or evidence {cfg.min_evidence:g}: {evidence:.1f})"
+            problems.append(why)
         if spread > cfg.max_spread_deg:
             problems.append(f"angles disagree (spread {spread:.1f} deg > {cfg.max_spread_deg:g})")
         if agreement < cfg.min_agreement:
