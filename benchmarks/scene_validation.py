@@ -11,7 +11,7 @@ with the sensor) of an event of the window, after the background-activity filter
   development real recordings (the long pen, the scissors, the phone; docs/real.md);
 - **test** (report once): the benchmark's 5 unseen classes, the labelled windows of the test real recordings
   (the short pen, the pencil, the mug, the mouse), and the real recordings that show no object to grasp (a room,
-  a person, a street, a face, two hands). For those the pipeline's command is reported too.
+  a person, a street, a face, two hands, sparklers). For those the pipeline's command is reported too.
 
 Coverage depends on nothing the threshold was tuned on: the scenes never entered the choice.
 """
@@ -44,6 +44,7 @@ NO_OBJECT = (
     ("event-vision-library/faces_easy_0001.bin", "a face (N-Caltech101, ATIS)", {}),
     ("davis240c_hands/screw_example_events.npy", "a hand turning a screwdriver (DAVIS240C)", HAND_NPY),
     ("davis240c_hands/pick_example_events.npy", "a hand picking up a part (DAVIS240C)", HAND_NPY),
+    ("faery/evt2.raw", "sparklers (Prophesee Gen3)", {}),
 )
 
 
