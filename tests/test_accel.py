@@ -99,3 +99,15 @@ def test_the_run_time_imports_no_scipy_where_the_loops_are_compiled():
     got = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=120,
                          env=env).stdout
     assert got.split() == ["2", "False"]
+
+
+def test_the_version_line_says_which_loops_run(capsys):
+    from dvsgrasp.cli import main
+
+    before = _accel.use(False)
+    try:
+        with pytest.raises(SystemExit):
+            main(["--version"])
+    finally:
+        _accel.use(before)
+    assert "hot loops: numpy" in capsys.readouterr().out

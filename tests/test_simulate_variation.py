@@ -1,5 +1,5 @@
-"""Viewing distance and hand speed varied per recording (dvsgrasp synth --size-range, --speed-range): the factors
-and what they change."""
+"""Viewing distance, hand speed and a reach varied per recording (dvsgrasp synth --size-range, --speed-range,
+--approach): the factors and what they change."""
 
 from __future__ import annotations
 
@@ -122,3 +122,43 @@ def test_a_speed_range_is_refused_when_it_is_not_a_range_and_the_cli_takes_it(tm
     for bad in (["0", "2"], ["2", "0.5"], ["0.5", "6"]):  # the library's limits: 0.01 <= LO <= HI <= 5
         assert main(["synth", str(tmp_path / "x"), "--speed-range", *bad, "--no-progress"]) == 2
         assert "--speed-range" in capsys.readouterr().err
+
+
+def test_a_reach_looms_the_object_as_its_time_to_contact_says_and_ends_at_four_times(tmp_path):
+    from dvsgrasp.simulate import MAX_APPROACH_GROWTH, MotionConfig, simulate_recording
+
+    tau = 0.3
+    rec = simulate_recording("can", 0, "front", 20.0, 3, min_events=24000, motion=MotionConfig(time_to_contact_s=tau))
+    ev = rec.events
+    spans, growth = [], []
+    for k in range(len(ev) // 2000):
+        w = ev[2000 * k : 2000 * (k + 1)]
+        spans.append(np.percentile(w["y"], 98) - np.percentile(w["y"], 2))  # the can stands upright: its height
+        growth.append(1.0 / (1.0 - float(w["t"].mean()) * 1e-6 / tau))
+    assert growth[-1] > 1.3 and spans[-1] / spans[0] == pytest.approx(growth[-1] / growth[0], rel=0.15)
+    # a short time to contact: the recording stops once the image has grown four times, events or not
+    short = simulate_recording("can", 0, "front", 20.0, 3, min_events=10**6, motion=MotionConfig(time_to_contact_s=0.1))
+    assert short.meta["duration_us"] <= 0.1 * (1 - 1 / MAX_APPROACH_GROWTH) * 1e6
+    with pytest.raises(ValueError, match="time_to_contact_s"):
+        MotionConfig(time_to_contact_s=0.0)
+
+
+def test_an_approach_build_records_each_recordings_time_to_contact_and_the_cli_takes_it(tmp_path, plain, capsys):
+    plain_dir, plain = plain
+    rows = _factor_build(tmp_path / "reach", plain_dir, plain, "approach_range", "time_to_contact_s", (0.2, 1.0))
+    assert all((tmp_path / "reach" / r["file"]).read_bytes() != (plain_dir / r["file"]).read_bytes() for r in rows)
+    for bad in [(1.0, 0.2), (0.0, 1.0), (0.2, 100.0), (0.5,)]:
+        with pytest.raises(ValueError, match="approach_range"):
+            build_benchmark(tmp_path / "bad", approach_range=bad, **_KW)
+    with pytest.raises(ValueError, match="clean scene"):
+        build_benchmark(tmp_path / "bad", approach_range=(0.2, 1.0), scene="cluttered", **_KW)
+    from dvsgrasp.cli import main
+
+    out = tmp_path / "s"
+    assert main(["synth", str(out), "--classes", "pen", "--instances", "1", "--rotation-step", "180",
+                 "--no-progress", "--workers", "1", "--approach", "0.3", "2"]) == 0
+    assert all(0.3 <= r["time_to_contact_s"] <= 2.0 for r in read_manifest(out))
+    capsys.readouterr()
+    for bad in (["0", "2"], ["0.5", "2", "--scene", "held"]):
+        assert main(["synth", str(tmp_path / "x"), "--approach", *bad, "--no-progress"]) == 2
+        assert "--approach" in capsys.readouterr().err

@@ -16,6 +16,7 @@ import sys
 import warnings
 from typing import Sequence
 
+from .. import _accel
 from .._version import __version__
 from ..errors import DvsGraspError
 
@@ -27,7 +28,8 @@ def build_parser() -> argparse.ArgumentParser:
         prog="dvsgrasp",
         description="Wrist orientation and grasp type for a prosthetic hand from DVS events.",
     )
-    parser.add_argument("--version", action="version", version=f"dvsgrasp {__version__}")
+    parser.add_argument("--version", action="version",
+                        version=f"dvsgrasp {__version__} (hot loops: {_accel.name()}; docs/pipeline.md, \"Speed\")")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in _COMMAND_MODULES:
         try:

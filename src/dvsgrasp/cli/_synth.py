@@ -49,6 +49,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="vary the hand's speed: each recording's sway speed (140 px/s) times a factor drawn "
                         "log-uniformly in [LO, HI] (e.g. 0.05 0.3: slow, long, noisy windows like the real BioLab "
                         "recordings; default: a hand in motion; docs/simulator.md)")
+    p.add_argument("--approach", type=float, nargs=2, metavar=("LO", "HI"),
+                   help="a real reach in every recording: its time to contact drawn log-uniformly in [LO, HI] seconds, "
+                        "so the object looms until its image has grown 4 times (40 cm to 10 cm); e.g. 0.5 2 "
+                        "with --min-windows 8 (default: none; clean scenes only; docs/simulator.md)")
     p.add_argument("--contact-sheet", metavar="PATH", help="also save a PNG with one event frame per class, instance and pose")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_scheduler_arg(p)
@@ -57,7 +61,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 #: build_benchmark's parameter names in its messages, and the flags that set them
 _FLAG_OF = {"instances": "--instances", "min_windows": "--min-windows", "rotation step": "--rotation-step",
-            "tilt_deg": "--tilt", "solid": "--solid", "size_range": "--size-range", "speed_range": "--speed-range"}
+            "tilt_deg": "--tilt", "solid": "--solid", "size_range": "--size-range", "speed_range": "--speed-range",
+            "approach_range": "--approach"}
 _FLAGS = re.compile(r"\b(" + "|".join(_FLAG_OF) + r")\b")
 
 
@@ -67,9 +72,10 @@ def _run(args: argparse.Namespace) -> int:
 
     size_range = tuple(args.size_range) if args.size_range else None
     speed_range = tuple(args.speed_range) if args.speed_range else None
+    approach_range = tuple(args.approach) if args.approach else None
     try:  # the library's checks, once; its parameter names become the flags here
         check_options(args.classes, args.instances, args.rotation_step, args.min_windows, args.scene, args.tilt,
-                      args.solid, size_range, speed_range)
+                      args.solid, size_range, speed_range, approach_range)
     except ValueError as exc:
         msg = str(exc)
         if not msg.startswith("unknown object class"):  # that one echoes the user's word: leave it as typed
@@ -98,6 +104,7 @@ def _run(args: argparse.Namespace) -> int:
         solid=args.solid,
         size_range=size_range,
         speed_range=speed_range,
+        approach_range=approach_range,
     )
     n_events = sum(r["n_events"] for r in rows)
     print(f"wrote {len(rows)} recordings ({n_events} events) and {args.out_dir.rstrip('/')}/manifest.jsonl")

@@ -21,7 +21,7 @@ from ._dataset import (MANIFEST, WINDOW_EVENTS, build_benchmark, read_manifest, 
 from ._objects import (AXIS_DEFINITION, CLASSES, DEFAULT_FOCAL_PX, GRASPS_BY_CLASS, POSES, REVOLVED, SLAB_THICKNESS,
                        UNSEEN_CLASSES,
                        ObjectTexture, render_object, solid_texture, tilt_texture)
-from ._scene import MotionConfig, recording_seed, simulate_recording, wrap_angle
+from ._scene import MAX_APPROACH_GROWTH, MotionConfig, recording_seed, simulate_recording, wrap_angle
 from ._sensor import DvsSensor, SensorConfig, merge_with_refractory, simulate_events
 
 __all__ = [
@@ -42,6 +42,7 @@ __all__ = [
     "REVOLVED",
     "DEFAULT_FOCAL_PX",
     "MotionConfig",
+    "MAX_APPROACH_GROWTH",
     "simulate_recording",
     "recording_seed",
     "wrap_angle",

@@ -44,6 +44,9 @@ MAX_SIZE_FACTOR = 10.0
 #: The range of hand-speed factors ``speed_range`` accepts: ×0.01 (1.4 px/s, far slower than any real approach)
 #: to ×5 (700 px/s r.m.s., its peaks about a pixel per frame: the 1 kHz frames would skip pixels beyond).
 SPEED_FACTOR_LIMITS = (0.01, 5.0)
+#: The times to contact ``approach_range`` accepts, seconds: a reach of 40 cm at 3 m/s (0.13 s, a snatch) to one
+#: at 1 cm/s (40 s, a hand that hardly moves in).
+TIME_TO_CONTACT_LIMITS = (0.1, 40.0)
 #: The paper's constant event window, used to size each recording (≥ ``min_windows`` full windows).
 WINDOW_EVENTS = DEFAULT_WINDOW
 
@@ -90,13 +93,13 @@ def _task(args: tuple) -> tuple[list[dict[str, Any]], np.ndarray | None]:
     from ..viz import event_frame_rgb
 
     (out_dir, name, instance, pose, rots, seed, sensor, motion0, min_events, preview_rot, scene, clutter, tilt, solid,
-     size_range, speed_range) = args
+     size_range, speed_range, approach_range) = args
     texture = _object(name, instance, pose, seed)  # the scenes' renderer caches it too: rendered once per worker
     rows = []
     preview = None
     for rot in rots:
         contents = None
-        size = speed = None
+        size = speed = ttc = None
         motion = motion0
         if size_range is not None:
             size = _log_uniform(9, size_range, seed, name, instance, pose, rot)
@@ -104,6 +107,9 @@ def _task(args: tuple) -> tuple[list[dict[str, Any]], np.ndarray | None]:
         if speed_range is not None:
             speed = _log_uniform(10, speed_range, seed, name, instance, pose, rot)
             motion = replace(motion, speed_px_s=motion.speed_px_s * speed)
+        if approach_range is not None:
+            ttc = _log_uniform(11, approach_range, seed, name, instance, pose, rot)
+            motion = replace(motion, time_to_contact_s=ttc)
         tilted, axis = None, wrap_angle(rot)
         if scene != "clean" and (scene != "mixed" or _scene_rng(seed, name, instance, pose, rot).random() < 0.5):
             rng = _scene_rng(seed, name, instance, pose, rot)
@@ -157,6 +163,7 @@ def _task(args: tuple) -> tuple[list[dict[str, Any]], np.ndarray | None]:
             **({"tilt": tilted} if tilted is not None else {}),
             **({"size": round(size, 4)} if size is not None else {}),
             **({"speed": round(speed, 4)} if speed is not None else {}),
+            **({"time_to_contact_s": round(ttc, 4)} if ttc is not None else {}),
         })
     return rows, preview
 
@@ -170,7 +177,7 @@ def _log_uniform(stream: int, bounds: tuple[float, float], seed: int, name: str,
                  rot: float) -> float:
     """One recording's factor, log-uniform in ``bounds``, drawn from random stream ``stream`` of its own, so that
     the other streams, and with them a build without it, are unchanged: 9 the apparent size (a distance ratio: ×2
-    is half as far), 10 the hand's speed."""
+    is half as far), 10 the hand's speed, 11 the reach's time to contact."""
     lo, hi = bounds
     return float(np.exp(_recording_stream(stream, seed, name, instance, pose, rot).uniform(np.log(lo), np.log(hi))))
 
@@ -221,10 +228,11 @@ def _window_truth(events: np.ndarray, on_target: np.ndarray) -> dict[str, Any]:
 
 def check_options(classes: Sequence[str] | None, instances: int, rotation_step: float, min_windows: int, scene: str,
                   tilt_deg: float, solid: bool, size_range: tuple[float, float] | None,
-                  speed_range: tuple[float, float] | None) -> tuple[list[str], tuple[float, float] | None,
-                                                                  tuple[float, float] | None, list[float]]:
+                  speed_range: tuple[float, float] | None, approach_range: tuple[float, float] | None = None
+                  ) -> tuple[list[str], tuple[float, float] | None, tuple[float, float] | None,
+                             tuple[float, float] | None, list[float]]:
     """:func:`build_benchmark`'s checks of its options, written once (``dvsgrasp synth`` calls them before it builds
-    and names its flags in the message); returns the classes, the two ranges as floats and the rotations.
+    and names its flags in the message); returns the classes, the three ranges as floats and the rotations.
 
     Raises
     ------
@@ -257,8 +265,17 @@ def check_options(classes: Sequence[str] | None, instances: int, rotation_step: 
         if len(speed_range) != 2 or not lo <= float(speed_range[0]) <= float(speed_range[1]) <= hi:
             raise ValueError(f"speed_range must be (lo, hi) with {lo:g} <= lo <= hi <= {hi:g}, got {speed_range}")
         speed_range = (float(speed_range[0]), float(speed_range[1]))
+    if approach_range is not None:
+        lo, hi = TIME_TO_CONTACT_LIMITS
+        if len(approach_range) != 2 or not lo <= float(approach_range[0]) <= float(approach_range[1]) <= hi:
+            raise ValueError(f"approach_range must be (lo, hi) seconds with {lo:g} <= lo <= hi <= {hi:g}, "
+                             f"got {approach_range}")
+        if scene != "clean":
+            raise ValueError("approach_range needs the clean scene (a scene's canvas covers the view only at its own "
+                             "distance)")
+        approach_range = (float(approach_range[0]), float(approach_range[1]))
     rots = rotations(rotation_step)
-    return classes, size_range, speed_range, rots
+    return classes, size_range, speed_range, approach_range, rots
 
 
 def build_benchmark(
@@ -281,6 +298,7 @@ def build_benchmark(
     solid: bool = False,
     size_range: tuple[float, float] | None = None,
     speed_range: tuple[float, float] | None = None,
+    approach_range: tuple[float, float] | None = None,
 ) -> list[dict[str, Any]]:
     """Simulate the benchmark into ``out_dir`` and write its manifest; return the manifest rows.
 
@@ -341,6 +359,13 @@ def build_benchmark(
         161 ms (median; 64–351 ms, 10th–90th percentile) like the real BioLab DVS128 recordings (docs/realism.md). The tremor and the wrist's wobble
         are unchanged. The row gains ``speed`` (the factor). Default: none (140 px/s, a hand in motion). Any
         scene.
+    approach_range : (float, float), optional
+        A real reach in every recording: its time to contact (:attr:`MotionConfig.time_to_contact_s`, seconds)
+        drawn log-uniformly in ``[lo, hi]``, so the image looms, ``s0 / (1 − t/τ)``, until it has grown
+        :data:`~dvsgrasp.simulate.MAX_APPROACH_GROWTH` times (a reach from 40 cm to 10 cm) or the recording has its
+        events; the object may leave the view as it grows. The row gains ``time_to_contact_s``; a window's
+        apparent growth is ``1 / (1 − t/τ)`` at its time t from the recording's start. Default: none (the slow
+        linear drift of ``approach_per_s``). Clean scenes only.
 
     Raises
     ------
@@ -349,8 +374,8 @@ def build_benchmark(
     """
     sensor = sensor or SensorConfig()
     motion = motion or MotionConfig()
-    classes, size_range, speed_range, rots = check_options(classes, instances, rotation_step, min_windows, scene,
-                                                           tilt_deg, solid, size_range, speed_range)
+    classes, size_range, speed_range, approach_range, rots = check_options(
+        classes, instances, rotation_step, min_windows, scene, tilt_deg, solid, size_range, speed_range, approach_range)
     clutter = clutter or (HELD if scene == "held" else ClutterConfig())
     preview_rot = min(rots, key=abs)
     out = Path(out_dir)
@@ -362,7 +387,7 @@ def build_benchmark(
     min_events = min_windows * WINDOW_EVENTS
     tasks = [
         (str(out), c, i, pose, rots, int(seed), sensor, motion, min_events, preview_rot, scene, clutter, float(tilt_deg), bool(solid),
-         size_range, speed_range)
+         size_range, speed_range, approach_range)
         for c in classes for i in range(instances) for pose in POSES
     ]  # fmt: skip
     workers = max(1, min(workers or os.cpu_count() or 1, len(tasks)))
@@ -386,8 +411,10 @@ def build_benchmark(
     rows = [row for rs, _ in results for row in rs]
     short = [r["file"] for r in rows if r["n_events"] < min_events]
     if short:
+        why = ("the reach ended once the image had grown fourfold" if approach_range is not None
+               else "the object moved too little in the longest recording time")
         warnings.warn(f"{len(short)} recordings hold fewer than {min_windows} full windows of {WINDOW_EVENTS} events "
-                      f"(the object moved too little in the longest recording time), e.g. {short[0]}", stacklevel=2)
+                      f"({why}), e.g. {short[0]}", stacklevel=2)
     if contact_sheet is not None:
         labels = [(t[1], t[2], t[3]) for t in tasks]
         save_contact_sheet(contact_sheet, labels, [p for _, p in results], preview_rot)
@@ -412,6 +439,7 @@ def build_benchmark(
         **({"solid": True, "focal_px": DEFAULT_FOCAL_PX} if solid else {}),
         **({"size_range": list(size_range)} if size_range is not None else {}),
         **({"speed_range": list(speed_range)} if speed_range is not None else {}),
+        **({"approach_range": list(approach_range)} if approach_range is not None else {}),
     }
     with open(out / "benchmark.json", "w") as f:
         json.dump(info, f, indent=2)

@@ -9,7 +9,9 @@ The camera rides on the wrist, so the object moves in the image as the hand does
 - **sway** — the hand's translation in the image plane: per axis a sum of two sinusoids (1.5–4 Hz)
   of random phase, scaled so that the r.m.s. image speed is ``speed_px_s``;
 - **tremor** — physiological tremor, 8–12 Hz, ``tremor_px`` amplitude;
-- **approach** — the hand closes in, so the object grows by ``approach_per_s`` per second.
+- **approach** — the hand closes in, so the object grows by ``approach_per_s`` per second; or, with
+  ``time_to_contact_s`` τ, as a real reach looms: the image scale is ``s0 / (1 − t/τ)`` (the distance falls at a
+  constant speed and reaches zero at τ), until it has grown ``MAX_APPROACH_GROWTH`` times (40 cm to 10 cm).
 
 Rendering is cheap by design: each object is drawn once, supersampled and optically blurred
 (:func:`~dvsgrasp.simulate._objects.render_object`); every frame (``frame_rate_hz``, ≥ 1 kHz) is one
@@ -35,7 +37,11 @@ from ..events import Recording
 from ._objects import CLASSES, ObjectTexture, render_object
 from ._sensor import DvsSensor, SensorConfig
 
-__all__ = ["MotionConfig", "wrap_angle", "simulate_recording", "recording_seed"]
+__all__ = ["MotionConfig", "wrap_angle", "simulate_recording", "recording_seed", "MAX_APPROACH_GROWTH"]
+
+#: With ``MotionConfig.time_to_contact_s``: a recording ends, at the latest, once the image has grown this many
+#: times during the approach (a reach from 40 cm to 10 cm).
+MAX_APPROACH_GROWTH = 4.0
 
 
 def wrap_angle(deg: float) -> float:
@@ -58,7 +64,12 @@ class MotionConfig:
     wobble_deg : float
         Amplitude of the wrist's rotational wobble (degrees) about ``rotation_deg``.
     approach_per_s : float
-        Relative growth of the object's image per second as the hand approaches.
+        Relative growth of the object's image per second as the hand approaches (linear; the default's slow drift).
+    time_to_contact_s : float, optional
+        A real reach instead (ours; docs/simulator.md): the distance falls at a constant speed and would reach
+        zero after this many seconds, so the image scale is ``s0 / (1 − t / time_to_contact_s)`` — it grows ever
+        faster, as a looming object does — and ``approach_per_s`` is not used. The recording ends, at the
+        latest, once the scale has grown :data:`MAX_APPROACH_GROWTH` times.
     scale_range : (float, float)
         The object's initial scale (viewing distance) is drawn from this range.
     max_offset_px : float
@@ -72,12 +83,15 @@ class MotionConfig:
     approach_per_s: float = 0.15
     scale_range: tuple[float, float] = (0.92, 1.05)
     max_offset_px: float = 10.0
+    time_to_contact_s: float | None = None
 
     def __post_init__(self) -> None:
         if self.frame_rate_hz < 1000:
             raise ValueError(f"frame_rate_hz must be >= 1000 (got {self.frame_rate_hz}): the pixel model interpolates linearly between frames")
         if self.speed_px_s <= 0:
             raise ValueError("speed_px_s must be positive: a still object gives no events")
+        if self.time_to_contact_s is not None and not self.time_to_contact_s > 0:
+            raise ValueError(f"time_to_contact_s must be > 0 or None, got {self.time_to_contact_s}")
 
 
 def recording_seed(seed: int, name: str, instance: int, pose: str, rotation_deg: float) -> list[int]:
@@ -119,7 +133,11 @@ class _Trajectory:
         cy = self.c0[1] + sway[:, 1] + trem[:, 1]
         t1 = t[:, 0]
         theta = self.theta0 + self.m.wobble_deg * np.sin(2 * np.pi * self.fw * t1 + self.phw)
-        scale = self.s0 * (1.0 + self.m.approach_per_s * t1)
+        tau = self.m.time_to_contact_s
+        if tau is None:
+            scale = self.s0 * (1.0 + self.m.approach_per_s * t1)
+        else:  # looming: the distance falls linearly to zero at tau (the recording stops well before it)
+            scale = self.s0 / np.maximum(1.0 - t1 / tau, 1.0 / MAX_APPROACH_GROWTH)
         return cx, cy, theta, scale
 
 
@@ -233,6 +251,8 @@ def simulate_recording(
 
     dt_us = int(round(1e6 / motion.frame_rate_hz))
     max_frames = int(max_duration_s * 1e6 / dt_us)
+    if motion.time_to_contact_s is not None:  # a reach ends once the image has grown MAX_APPROACH_GROWTH times
+        max_frames = min(max_frames, int(motion.time_to_contact_s * (1.0 - 1.0 / MAX_APPROACH_GROWTH) * 1e6 / dt_us))
     W, H = sensor.width, sensor.height
     # The scene as the sensor last saw it, and the sensor's pixel centres.
     gx, gy = np.meshgrid(np.arange(W, dtype=np.float32) + 0.5, np.arange(H, dtype=np.float32) + 0.5)

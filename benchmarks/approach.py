@@ -1,0 +1,159 @@
+"""A real reach in every recording: orientation, grasp and command as the object looms.
+
+    dvsgrasp synth data/approach --approach 0.2 1 --min-windows 12 --rotation-step 30
+    python benchmarks/approach.py data/approach [--model MODEL_DIR] [--json out.json] [--figure PATH]
+
+Each recording of such a build approaches its object at a constant speed with a time to contact τ (drawn per
+recording, ``time_to_contact_s`` in the manifest), so the image scale grows as ``1 / (1 − t/τ)`` from the default
+distance, up to four times (docs/simulator.md). Every window goes through the pipeline's chain (filter, object
+selection, ``combined`` orientation, grasp input, the model's heads) and is scored by its growth at its middle event:
+the orientation within ±10° of the truth (every class; an abstention is a miss), the grasp decided by the Table I
+rule applicable (Table III's columns: the seen classes' held-out instance, the unseen classes). The pipeline is
+also run on each of those recordings as a hand would run it: its command (right: an applicable grasp within 10° of
+the axis), the time to command and the growth at the command.
+
+Nothing here is tuned; it measures the shipped defaults on a motion the default benchmark does not show.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+#: Growth bins (the image's scale over its scale at the recording's start).
+BINS = (1.0, 1.25, 1.6, 2.2, 4.0)
+#: The seen classes' held-out instance of a 3-instance build (Table III's seen column).
+HELD_OUT_INSTANCE = 2
+
+
+def _bin_label(i: int) -> str:
+    return f"×{BINS[i]:g}–{BINS[i + 1]:.3g}"
+
+
+def measure(folder: Path, model_dir: Path | None = None) -> dict:
+    from dvsgrasp.chain import WindowChain
+    from dvsgrasp.grasp import GRASPS, TABLE_I, UNSEEN_CLASSES, load_model
+    from dvsgrasp.grasp._decision import decide
+    from dvsgrasp.io import read_events
+    from dvsgrasp.orientation import angle_error
+    from dvsgrasp.pipeline import Pipeline
+    from dvsgrasp.simulate import read_manifest
+
+    model = load_model(model_dir)
+    rows = read_manifest(folder / "manifest.jsonl")
+    if not rows or "time_to_contact_s" not in rows[0]:
+        raise SystemExit(f"{folder}: not an approach build (dvsgrasp synth DIR --approach LO HI)")
+    per_window = []  # (growth, orientation right, column or None, grasp applicable)
+    commands = []
+    for r in rows:
+        rec = read_events(folder / r["file"])
+        tau = float(r["time_to_contact_s"])
+        column = "unseen" if r["class"] in UNSEEN_CLASSES else ("seen" if r["instance"] == HELD_OUT_INSTANCE else None)
+        chain = WindowChain(rec.sensor_size, input_kwargs=model.input_kwargs)
+        t0 = int(rec.events["t"][0])
+        allowed = np.array([g in TABLE_I[r["class"]] for g in GRASPS])
+        for _, w, res in chain.windows(rec, 2000):
+            growth = 1.0 / max(1.0 - (float(w["t"].mean()) - t0) * 1e-6 / tau, 0.25)
+            o = res.orientation
+            right = bool(o is not None and o.reliable and angle_error(o.angle_deg, r["axis_deg"]) <= 10.0)
+            applicable = None
+            if column is not None and res.input is not None:
+                best, _ = decide(np.asarray(model.predict(res.input[None]))[0], "applicable")
+                applicable = bool(allowed[int(best)])
+            per_window.append((growth, right, column, applicable))
+        if column is not None:
+            pipe = Pipeline(rec.sensor_size, model=model)
+            pipe.feed(rec.events)
+            d = pipe.finish()
+            c = {"column": column, "issued": d.issued}
+            if d.issued:
+                c["right"] = bool(d.grasp in TABLE_I[r["class"]] and angle_error(d.angle_deg, r["axis_deg"]) <= 10.0)
+                c["time_ms"] = (d.t_us - t0) / 1e3
+                c["growth"] = 1.0 / max(1.0 - (d.t_us - t0) * 1e-6 / tau, 0.25)
+            commands.append(c)
+    g = np.array([p[0] for p in per_window])
+    which = np.clip(np.searchsorted(BINS, g, side="right") - 1, 0, len(BINS) - 2)
+    out: dict = {"folder": str(folder), "recordings": len(rows), "windows": len(per_window), "bins": []}
+    for i in range(len(BINS) - 1):
+        sel = [p for p, k in zip(per_window, which) if k == i]
+        b = {"growth": _bin_label(i), "windows": len(sel),
+             "orientation": float(np.mean([p[1] for p in sel])) if sel else None}
+        for col in ("seen", "unseen"):
+            a = [p[3] for p in sel if p[2] == col and p[3] is not None]
+            b[f"grasp_{col}"] = float(np.mean(a)) if a else None
+            b[f"grasp_{col}_windows"] = len(a)
+        out["bins"].append(b)
+    for col in ("seen", "unseen"):
+        cs = [c for c in commands if c["column"] == col]
+        iss = [c for c in cs if c["issued"]]
+        out[f"commands_{col}"] = {
+            "approaches": len(cs), "issued": len(iss) / len(cs) if cs else None,
+            "wrong": float(np.mean([not c["right"] for c in iss])) if iss else None,
+            "time_to_command_ms": float(np.median([c["time_ms"] for c in iss])) if iss else None,
+            "growth_at_command": float(np.median([c["growth"] for c in iss])) if iss else None}
+    return out
+
+
+def _pct(v) -> str:
+    return "—" if v is None else f"{100 * v:.2f} %"
+
+
+def table(res: dict) -> str:
+    lines = [f"{res['folder']}: {res['recordings']} recordings, {res['windows']} windows", "",
+             "| growth | windows | orientation within ±10° | grasp applicable, seen held-out instance | grasp applicable, "
+             "unseen |", "|---|---:|---:|---:|---:|"]
+    for b in res["bins"]:
+        lines.append(f"| {b['growth']} | {b['windows']} | {_pct(b['orientation'])} | {_pct(b['grasp_seen'])} "
+                     f"({b['grasp_seen_windows']}) | {_pct(b['grasp_unseen'])} ({b['grasp_unseen_windows']}) |")
+    lines += ["", "| approaches | commands issued | wrong commands | time to command (median) | growth at the command "
+              "(median) |", "|---|---:|---:|---:|---:|"]
+    for col in ("seen", "unseen"):
+        c = res[f"commands_{col}"]
+        t, g = c["time_to_command_ms"], c["growth_at_command"]
+        lines.append(f"| {col} ({c['approaches']}) | {_pct(c['issued'])} | {_pct(c['wrong'])} | "
+                     + ("— | — |" if t is None else f"{t:.1f} ms | ×{g:.2f} |"))
+    return "\n".join(lines)
+
+
+def figure(res: dict, path: Path) -> None:
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(7.5, 4.2))
+    ax = fig.subplots()
+    x = np.arange(len(res["bins"]))
+    for key, label, style in (("orientation", "orientation within ±10° (all classes)", "o-"),
+                              ("grasp_seen", "grasp applicable, seen held-out instance (Table I rule)", "s-"),
+                              ("grasp_unseen", "grasp applicable, unseen classes", "^-")):
+        ax.plot(x, [np.nan if b[key] is None else 100 * b[key] for b in res["bins"]], style, label=label)
+    ax.set_xticks(x, [b["growth"] for b in res["bins"]])
+    ax.set_xlabel("the image's growth since the reach began (scale over the first scale)")
+    ax.set_ylabel("% of windows")
+    ax.set_ylim(0, 101)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower left", fontsize=8)
+    ax.set_title("A looming object: the shipped defaults as the reach closes in", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("dataset_dir", type=Path)
+    ap.add_argument("--model", type=Path, default=None, help="model directory (default: the shipped model)")
+    ap.add_argument("--json", type=Path, default=None)
+    ap.add_argument("--figure", type=Path, default=None, help="write the figure here (PNG)")
+    args = ap.parse_args()
+    res = measure(args.dataset_dir, args.model)
+    print(table(res))
+    if args.json:
+        args.json.write_text(json.dumps(res, indent=1))
+    if args.figure:
+        figure(res, args.figure)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
