@@ -25,8 +25,6 @@ import numpy as np
 
 #: Growth bins (the image's scale over its scale at the recording's start).
 BINS = (1.0, 1.25, 1.6, 2.2, 4.0)
-#: The seen classes' held-out instance of a 3-instance build (Table III's seen column).
-HELD_OUT_INSTANCE = 2
 
 
 def _bin_label(i: int) -> str:
@@ -35,28 +33,36 @@ def _bin_label(i: int) -> str:
 
 def measure(folder: Path, model_dir: Path | None = None) -> dict:
     from dvsgrasp.chain import WindowChain
+    from dvsgrasp.evaluate._decisions import held_out_rows
     from dvsgrasp.grasp import GRASPS, TABLE_I, UNSEEN_CLASSES, load_model
     from dvsgrasp.grasp._decision import decide
     from dvsgrasp.io import read_events
     from dvsgrasp.orientation import angle_error
-    from dvsgrasp.pipeline import Pipeline
+    from dvsgrasp.pipeline import Pipeline, PipelineConfig
     from dvsgrasp.simulate import read_manifest
+    from dvsgrasp.windows import DEFAULT_WINDOW
 
     model = load_model(model_dir)
     rows = read_manifest(folder / "manifest.jsonl")
     if not rows or "time_to_contact_s" not in rows[0]:
         raise SystemExit(f"{folder}: not an approach build (dvsgrasp synth DIR --approach LO HI)")
+    # Table III's columns: the seen classes' held-out instance (the highest: the `instance` protocol's), the unseen
+    held = {r["file"] for r in held_out_rows(rows)}
+    n = int((getattr(model, "metadata", None) or {}).get("input", {}).get("window", DEFAULT_WINDOW))  # its windows
     per_window = []  # (growth, orientation right, column or None, grasp applicable)
     commands = []
     for r in rows:
         rec = read_events(folder / r["file"])
+        if len(rec.events) == 0:
+            continue
         tau = float(r["time_to_contact_s"])
-        column = "unseen" if r["class"] in UNSEEN_CLASSES else ("seen" if r["instance"] == HELD_OUT_INSTANCE else None)
+        column = None if r["file"] not in held else ("unseen" if r["class"] in UNSEEN_CLASSES else "seen")
         chain = WindowChain(rec.sensor_size, input_kwargs=model.input_kwargs)
-        t0 = int(rec.events["t"][0])
+        t0 = 0  # the simulator's clock starts with the reach
         allowed = np.array([g in TABLE_I[r["class"]] for g in GRASPS])
-        for _, w, res in chain.windows(rec, 2000):
-            growth = 1.0 / max(1.0 - (float(w["t"].mean()) - t0) * 1e-6 / tau, 0.25)
+        for _, w, res in chain.windows(rec, n):
+            t_mid = int(w["t"][len(w) // 2])  # the window's middle event
+            growth = 1.0 / max(1.0 - (t_mid - t0) * 1e-6 / tau, 0.25)
             o = res.orientation
             right = bool(o is not None and o.reliable and angle_error(o.angle_deg, r["axis_deg"]) <= 10.0)
             applicable = None
@@ -65,7 +71,7 @@ def measure(folder: Path, model_dir: Path | None = None) -> dict:
                 applicable = bool(allowed[int(best)])
             per_window.append((growth, right, column, applicable))
         if column is not None:
-            pipe = Pipeline(rec.sensor_size, model=model)
+            pipe = Pipeline(rec.sensor_size, model=model, config=PipelineConfig(n_events=n))
             pipe.feed(rec.events)
             d = pipe.finish()
             c = {"column": column, "issued": d.issued}

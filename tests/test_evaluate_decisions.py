@@ -58,7 +58,7 @@ def test_the_trade_off_is_also_chosen_on_a_validation_split_and_reported_on_the_
         res["at_defaults"]["seen"]["approaches"]
     assert json.loads((tmp_path / "decisions.json").read_text())["validation"]["chosen"] == v["chosen"]
     assert f"chosen on the validation split ({VALIDATION})" in (tmp_path / "decisions.md").read_text()
-    # the sequential rule's sweep: today's rule is its reference on every split (ratio 1), and its figure is written
+    # the sequential rule's sweep: the rule off (three windows) is its reference on every split (ratio 1), and its figure is written
     seq = res["sequential"]
     assert {r["min_evidence"] for r in seq} == {None, 6.9, 9.2, 13.8, 18.4}
     assert {r["split"] for r in seq} == {"seen", "unseen", VALIDATION, SEEN_TEST}

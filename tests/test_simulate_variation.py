@@ -139,8 +139,9 @@ def test_a_reach_looms_the_object_as_its_time_to_contact_says_and_ends_at_four_t
     # a short time to contact: the recording stops once the image has grown four times, events or not
     short = simulate_recording("can", 0, "front", 20.0, 3, min_events=10**6, motion=MotionConfig(time_to_contact_s=0.1))
     assert short.meta["duration_us"] <= 0.1 * (1 - 1 / MAX_APPROACH_GROWTH) * 1e6
-    with pytest.raises(ValueError, match="time_to_contact_s"):
-        MotionConfig(time_to_contact_s=0.0)
+    for bad in (0.0, -1.0, 0.001):  # 1 ms: the reach would end before its first frame
+        with pytest.raises(ValueError, match="time_to_contact_s"):
+            MotionConfig(time_to_contact_s=bad)
 
 
 def test_an_approach_build_records_each_recordings_time_to_contact_and_the_cli_takes_it(tmp_path, plain, capsys):

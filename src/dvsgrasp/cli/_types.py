@@ -30,7 +30,12 @@ window_size = _number(int, 10, True, "at least 10 events per window")
 
 def positive_float_or_off(text: str) -> float | str:
     """A number > 0, or the string ``"off"``: a threshold that can be turned off."""
-    return "off" if text.strip().lower() == "off" else positive_float(text)
+    if text.strip().lower() == "off":
+        return "off"
+    try:
+        return positive_float(text)
+    except argparse.ArgumentTypeError as exc:
+        raise argparse.ArgumentTypeError(f"{exc} (or 'off')") from None
 
 
 def sensor_size(text: str) -> tuple[int, int]:

@@ -50,8 +50,8 @@ GRID = {
 
 #: The sequential rule (:attr:`~dvsgrasp.pipeline.PipelineConfig.min_evidence`) swept at the other defaults: None is
 #: the rule off (three windows); 9.2 is the most evidence one window carries (its probability clipped at 1 − 1e-4), 18.4 two such
-#: windows. The rule always needs two windows (a single angle cannot show that it holds). Beside it, today's rule
-#: with two windows instead of three.
+#: windows. The rule always needs two windows (a single angle cannot show that it holds). Beside it, the rule off
+#: (three windows) with two windows instead of three.
 SEQUENTIAL = ({"min_windows": (3,), "min_evidence": (None, 6.9, 9.2, 13.8, 18.4)},
               {"min_windows": (2,), "min_evidence": (None,)})
 
@@ -373,7 +373,10 @@ def _plot_time(results: Sequence[dict[str, Any]], path: Path) -> None:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     axes[0].set_ylabel("wrong commands (% of commands issued)")
-    fig.suptitle("Time to command vs wrong commands; labels: min_evidence (off = today's rule)")
+    from ..pipeline import DEFAULT_MIN_EVIDENCE
+
+    fig.suptitle(f"Time to command vs wrong commands; labels: min_evidence (off: three windows; "
+                 f"{DEFAULT_MIN_EVIDENCE:g}: the default)")
     fig.savefig(path, dpi=90, bbox_inches="tight")
 
 

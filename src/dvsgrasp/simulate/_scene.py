@@ -90,8 +90,11 @@ class MotionConfig:
             raise ValueError(f"frame_rate_hz must be >= 1000 (got {self.frame_rate_hz}): the pixel model interpolates linearly between frames")
         if self.speed_px_s <= 0:
             raise ValueError("speed_px_s must be positive: a still object gives no events")
-        if self.time_to_contact_s is not None and not self.time_to_contact_s > 0:
-            raise ValueError(f"time_to_contact_s must be > 0 or None, got {self.time_to_contact_s}")
+        if self.time_to_contact_s is not None and not (
+                self.time_to_contact_s * (1.0 - 1.0 / MAX_APPROACH_GROWTH) * self.frame_rate_hz >= 1.0):
+            raise ValueError(f"time_to_contact_s must be None or long enough for one frame of the reach "
+                             f"(>= {1.0 / ((1.0 - 1.0 / MAX_APPROACH_GROWTH) * self.frame_rate_hz):.4f} s at "
+                             f"{self.frame_rate_hz:g} Hz), got {self.time_to_contact_s}")
 
 
 def recording_seed(seed: int, name: str, instance: int, pose: str, rotation_deg: float) -> list[int]:
