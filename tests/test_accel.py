@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from dvsgrasp import _accel
 
@@ -111,3 +113,53 @@ def test_the_version_line_says_which_loops_run(capsys):
     finally:
         _accel.use(before)
     assert "hot loops: numpy" in capsys.readouterr().out
+
+
+# Property tests: any stream, any mask the package can make, compiled and numpy give the same answers.
+_PROPERTY = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+@_PROPERTY
+@given(st.integers(1, 40), st.integers(1, 40), st.integers(0, 400), st.integers(0, 2**32 - 1),
+       st.sampled_from([None, 0.1]), st.lists(st.integers(1, 150), min_size=1, max_size=4))
+def test_the_compiled_filter_equals_numpys_on_any_stream(w, h, n, seed, share, cuts):
+    from dvsgrasp.events import make_events
+    from dvsgrasp.windows import BackgroundActivityFilter
+
+    rng = np.random.default_rng(seed)
+    t = np.sort(rng.integers(0, int(rng.choice([50, 5_000, 500_000])), n))  # dense, equal and sparse timestamps
+    ev = make_events(t, rng.integers(0, w, n), rng.integers(0, h, n), rng.integers(0, 2, n))
+    edges = np.unique(np.clip(np.cumsum(cuts), 0, n))
+    out = []
+    for on in (True, False):
+        before = _accel.use(on)
+        try:
+            f = BackgroundActivityFilter((w, h), dt_us=2_000, span_share=share)
+            out.append((np.concatenate([f.mask(p) for p in np.split(ev, edges)]), f._support.copy()))
+        finally:
+            _accel.use(before)
+    assert np.array_equal(out[0][0], out[1][0]) and np.array_equal(out[0][1], out[1][1])
+
+
+@_PROPERTY
+@given(st.integers(1, 60), st.integers(1, 60), st.floats(0.0, 1.0), st.integers(0, 3), st.integers(0, 2**32 - 1))
+def test_the_compiled_components_and_distances_equal_scipys_on_any_mask(h, w, density, grow, seed):
+    from scipy import ndimage
+
+    from dvsgrasp.select import _dilate, _label
+
+    m = np.random.default_rng(seed).random((h, w)) < density
+    if grow:
+        m = _dilate(m, grow)
+    before = _accel.use(True)
+    try:
+        lab, boxes = _label(m)
+    finally:
+        _accel.use(before)
+    ref = ndimage.label(m, structure=np.ones((3, 3), dtype=bool))[0]
+    assert np.array_equal(lab, ref)
+    assert boxes.tolist() == [[b[0].start, b[0].stop, b[1].start, b[1].stop] for b in ndimage.find_objects(ref)]
+    if m.any():
+        d2 = np.empty((h, w), dtype=np.int32)
+        _accel._compiled.sqdist(m.astype(np.uint8), h, w, d2)
+        assert np.array_equal(d2, np.rint(ndimage.distance_transform_edt(~m) ** 2).astype(np.int64))
