@@ -7,8 +7,8 @@ Each recording of such a build approaches its object at a constant speed with a 
 recording, ``time_to_contact_s`` in the manifest), so the image scale grows as ``1 / (1 − t/τ)`` from the default
 distance, up to four times (docs/simulator.md). Every window goes through the pipeline's chain (filter, object
 selection, ``combined`` orientation, grasp input, the model's heads) and is scored by its growth at its middle event:
-the orientation within ±10° of the truth (every class; an abstention is a miss), the grasp decided by the Table I
-rule applicable (Table III's columns: the seen classes' held-out instance, the unseen classes). The pipeline is
+the orientation within ±10° of the truth (every class; an abstention is a miss), the grasp decided by the pipeline's
+grasp rule applicable (Table III's columns: the seen classes' held-out instance, the unseen classes). The pipeline is
 also run on each of those recordings as a hand would run it: its command (right: an applicable grasp within 10° of
 the axis), the time to command and the growth at the command.
 
@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -31,7 +32,7 @@ def _bin_label(i: int) -> str:
     return f"×{BINS[i]:g}–{BINS[i + 1]:.3g}"
 
 
-def measure(folder: Path, model_dir: Path | None = None) -> dict:
+def measure(folder: Path, model_dir: Path | None = None, grasp_rule: str | None = None) -> dict:
     from dvsgrasp.chain import WindowChain
     from dvsgrasp.evaluate._decisions import held_out_rows
     from dvsgrasp.grasp import GRASPS, TABLE_I, UNSEEN_CLASSES, load_model
@@ -43,6 +44,7 @@ def measure(folder: Path, model_dir: Path | None = None) -> dict:
     from dvsgrasp.windows import DEFAULT_WINDOW
 
     model = load_model(model_dir)
+    config = PipelineConfig() if grasp_rule is None else PipelineConfig(grasp_rule=grasp_rule)
     rows = read_manifest(folder / "manifest.jsonl")
     if not rows or "time_to_contact_s" not in rows[0]:
         raise SystemExit(f"{folder}: not an approach build (dvsgrasp synth DIR --approach LO HI)")
@@ -67,11 +69,11 @@ def measure(folder: Path, model_dir: Path | None = None) -> dict:
             right = bool(o is not None and o.reliable and angle_error(o.angle_deg, r["axis_deg"]) <= 10.0)
             applicable = None
             if column is not None and res.input is not None:
-                best, _ = decide(np.asarray(model.predict(res.input[None]))[0], "applicable")
+                best, _ = decide(np.asarray(model.predict(res.input[None]))[0], config.grasp_rule)
                 applicable = bool(allowed[int(best)])
             per_window.append((growth, right, column, applicable))
         if column is not None:
-            pipe = Pipeline(rec.sensor_size, model=model, config=PipelineConfig(n_events=n))
+            pipe = Pipeline(rec.sensor_size, model=model, config=replace(config, n_events=n))
             pipe.feed(rec.events)
             d = pipe.finish()
             c = {"column": column, "issued": d.issued}
@@ -82,7 +84,8 @@ def measure(folder: Path, model_dir: Path | None = None) -> dict:
             commands.append(c)
     g = np.array([p[0] for p in per_window])
     which = np.clip(np.searchsorted(BINS, g, side="right") - 1, 0, len(BINS) - 2)
-    out: dict = {"folder": str(folder), "recordings": len(rows), "windows": len(per_window), "bins": []}
+    out: dict = {"folder": str(folder), "grasp_rule": config.grasp_rule, "recordings": len(rows),
+                 "windows": len(per_window), "bins": []}
     for i in range(len(BINS) - 1):
         sel = [p for p, k in zip(per_window, which) if k == i]
         b = {"growth": _bin_label(i), "windows": len(sel),
@@ -108,7 +111,8 @@ def _pct(v) -> str:
 
 
 def table(res: dict) -> str:
-    lines = [f"{res['folder']}: {res['recordings']} recordings, {res['windows']} windows", "",
+    lines = [f"{res['folder']}: {res['recordings']} recordings, {res['windows']} windows; grasp rule "
+             f"{res['grasp_rule']}", "",
              "| growth | windows | orientation within ±10° | grasp applicable, seen held-out instance | grasp applicable, "
              "unseen |", "|---|---:|---:|---:|---:|"]
     for b in res["bins"]:
@@ -131,7 +135,7 @@ def figure(res: dict, path: Path) -> None:
     ax = fig.subplots()
     x = np.arange(len(res["bins"]))
     for key, label, style in (("orientation", "orientation within ±10° (all classes)", "o-"),
-                              ("grasp_seen", "grasp applicable, seen held-out instance (Table I rule)", "s-"),
+                              ("grasp_seen", f"grasp applicable, seen held-out instance ({res['grasp_rule']} rule)", "s-"),
                               ("grasp_unseen", "grasp applicable, unseen classes", "^-")):
         ax.plot(x, [np.nan if b[key] is None else 100 * b[key] for b in res["bins"]], style, label=label)
     ax.set_xticks(x, [b["growth"] for b in res["bins"]])
@@ -149,10 +153,12 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("dataset_dir", type=Path)
     ap.add_argument("--model", type=Path, default=None, help="model directory (default: the shipped model)")
+    ap.add_argument("--grasp-rule", default=None, help="the windows' and the pipeline's grasp rule (default: the "
+                    "pipeline's, PipelineConfig().grasp_rule)")
     ap.add_argument("--json", type=Path, default=None)
     ap.add_argument("--figure", type=Path, default=None, help="write the figure here (PNG)")
     args = ap.parse_args()
-    res = measure(args.dataset_dir, args.model)
+    res = measure(args.dataset_dir, args.model, args.grasp_rule)
     print(table(res))
     if args.json:
         args.json.write_text(json.dumps(res, indent=1))

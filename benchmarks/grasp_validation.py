@@ -66,7 +66,8 @@ def main() -> int:
                     help="also score each fold's model on this benchmark's windows (columns suffixed @DIR)")
     ap.add_argument("--save-probs", default=None, metavar="NPZ",
                     help="write the pseudo-unseen windows' probabilities (the mean over seeds), classes and folds, one "
-                    "file per candidate (NPZ_<candidate>.npz), for benchmarks/grasp_calibration.py")
+                    "file per candidate (NPZ_<candidate>.npz; the held-out instances' as seen_probs, seen_classes), "
+                    "for benchmarks/grasp_calibration.py and offline comparisons of decision rules")
     args = ap.parse_args()
 
     import torch
@@ -84,7 +85,7 @@ def main() -> int:
         arch = {**DEFAULT_ARCH, **spec.get("arch", {})}
         names = ["pseudo_unseen", "seen"] + [f"{c}@{d}" for d in extra for c in ("pseudo_unseen", "seen")]
         cols: dict[str, dict[str, list]] = {c: {"single": [], "ensemble": []} for c in names}
-        saved: dict[str, list] = {"probs": [], "classes": [], "fold": []}
+        saved: dict[str, list] = {"probs": [], "classes": [], "fold": [], "seen_probs": [], "seen_classes": []}
         ceiling = []
         for held in folds:
             m = split_windows(data, "instance", hold_out=held)
@@ -116,6 +117,8 @@ def main() -> int:
             saved["probs"].append(np.mean(probs["pseudo_unseen"], axis=0))
             saved["classes"].append(tests["pseudo_unseen"].classes)
             saved["fold"].append(np.full(len(tests["pseudo_unseen"]), folds.index(held)))
+            saved["seen_probs"].append(np.mean(probs["seen"], axis=0))
+            saved["seen_classes"].append(tests["seen"].classes)
         if args.save_probs:
             np.savez_compressed(f"{args.save_probs.removesuffix('.npz')}_{name}.npz",
                                 **{k: np.concatenate(v) for k, v in saved.items()})

@@ -58,3 +58,17 @@ def test_the_fuser_decides_and_agrees_by_its_configured_rule():
         d = issued[-1]
         assert d is not None and d.issued and d.grasp == expected and d.agreement == 1.0
         assert d.confidence == pytest.approx(0.99)
+
+
+def test_pinch_first_decides_pinch_where_its_head_says_yes_and_else_as_applicable():
+    rng = np.random.default_rng(1)
+    s = rng.random((5000, 3))
+    b, pb = decide(s, "pinch_first")
+    a, pa = decide(s, "applicable")
+    pinch = GRASPS.index("pinch")
+    says_pinch = s[:, pinch] >= decision_module.PINCH_FIRST_AT
+    assert (b[says_pinch] == pinch).all() and np.array_equal(pb[says_pinch], s[says_pinch, pinch])
+    assert np.array_equal(b[~says_pinch], a[~says_pinch]) and np.array_equal(pb[~says_pinch], pa[~says_pinch])
+    assert not (b == GRASPS.index("power")).any()  # as applicable: power is never the answer
+    # the fuser's evidence reads the same probabilities as the applicable rule's
+    assert np.array_equal(decision_module.rule_scores(s, "pinch_first"), decision_module.rule_scores(s, "applicable"))

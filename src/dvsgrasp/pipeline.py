@@ -96,7 +96,8 @@ class PipelineConfig:
     min_window_score : a window abstains (``grasp`` = None) when its decided grasp's probability is below this.
     grasp_rule : how a grasp is decided from the heads (:data:`dvsgrasp.grasp.DECISION_RULES`): ``"applicable"``
         (the default: the grasp most likely applicable under Table I, tripod wherever power is; chosen by
-        leave-classes-out validation, docs/grasp.md) or ``"argmax"`` (the paper's decision).
+        leave-classes-out validation, docs/grasp.md), ``"pinch_first"`` (pinch wherever the pinch head says yes, else
+        ``"applicable"``) or ``"argmax"`` (the paper's decision).
     fuse_windows : the fused decision looks at the most recent this-many usable windows.
     min_windows : fewest usable windows before a command may issue.
     min_confidence : the fused probability of the chosen grasp must reach this.

@@ -15,6 +15,11 @@ Rules (:data:`DECISION_RULES`):
   decides between pinch and that; power is never the answer (where both fit, Table I's tripod fits too).
   Parameter-free: nothing was tuned. Under the paper's rule it can only gain on the argmax (a power decision is
   replaced by tripod, applicable wherever power was); it never changes a pinch decision.
+- ``"pinch_first"`` — ours: pinch wherever the pinch head says pinch applies (``p_pinch`` ≥ ``PINCH_FIRST_AT`` =
+  0.5, the heads' own decision threshold), otherwise ``"applicable"``. Why: Table I's four pinch-only classes are
+  exactly where tripod is wrong, and the tripod head says yes by base rate (11 of the 15 training classes allow
+  tripod; on classes it never saw it says yes to nearly anything), while the pinch head says yes on specific
+  evidence (a small or thin object). Chosen or not by leave-classes-out validation (docs/grasp.md).
 """
 
 from __future__ import annotations
@@ -28,7 +33,9 @@ from ..taxonomy import GRASPS
 __all__ = ["DECISION_RULES", "DEFAULT_RULE", "decide", "rule_scores"]
 
 #: The decision rules :func:`decide` knows.
-DECISION_RULES = ("argmax", "applicable")
+DECISION_RULES = ("argmax", "applicable", "pinch_first")
+#: ``"pinch_first"``: the pinch head's probability from which pinch is decided (the heads' decision threshold).
+PINCH_FIRST_AT = 0.5
 #: The rule the pipeline uses unless told otherwise (chosen by leave-classes-out validation: docs/grasp.md).
 #: :func:`decide` itself and the paper's-rule metrics default to the paper's ``"argmax"``.
 DEFAULT_RULE = "applicable"
@@ -42,7 +49,7 @@ def decide(scores: Any, rule: str = "argmax") -> tuple[np.ndarray, np.ndarray]:
     Parameters
     ----------
     scores : array, shape (n, 3) or (3,)
-    rule : {"argmax", "applicable"}
+    rule : {"argmax", "applicable", "pinch_first"}
         See the module notes.
 
     Returns
@@ -62,6 +69,8 @@ def decide(scores: Any, rule: str = "argmax") -> tuple[np.ndarray, np.ndarray]:
     (array(2), array(0.9))
     >>> decide([0.1, 0.8, 0.3], "applicable")        # pinch stays pinch
     (array(1), array(0.8))
+    >>> decide([0.1, 0.8, 0.99], "pinch_first")      # the pinch head says yes: pinch, although tripod is likelier
+    (array(1), array(0.8))
     """
     s2, single = _rows(scores)
     r = rule_scores(s2, rule)
@@ -69,6 +78,8 @@ def decide(scores: Any, rule: str = "argmax") -> tuple[np.ndarray, np.ndarray]:
         idx = np.argmax(r, axis=1)
     else:  # power is never the answer: where it is applicable, so is tripod
         idx = np.where(r[:, _PINCH] > r[:, _TRIPOD], _PINCH, _TRIPOD)
+        if rule == "pinch_first":
+            idx = np.where(r[:, _PINCH] >= PINCH_FIRST_AT, _PINCH, idx)
     p = r[np.arange(len(r)), idx]
     if single:
         return np.asarray(idx[0]), np.asarray(p[0])
@@ -97,7 +108,7 @@ def rule_scores(scores: Any, rule: str = "argmax") -> np.ndarray:
     s2, _ = _rows(scores)
     if rule == "argmax":
         return s2
-    if rule == "applicable":
+    if rule in ("applicable", "pinch_first"):  # the same probabilities; they differ in the decision
         out = s2.copy()
         out[:, _TRIPOD] = np.maximum(s2[:, _TRIPOD], s2[:, _POWER])
         return out
