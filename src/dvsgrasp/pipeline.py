@@ -94,10 +94,10 @@ class PipelineConfig:
     max_coverage : a window whose events cover more than this share of the view shows a scene, not an object: it
         abstains and clears the fused windows (:func:`dvsgrasp.select.select_object`; 1.0 turns the check off).
     min_window_score : a window abstains (``grasp`` = None) when its decided grasp's probability is below this.
-    grasp_rule : how a grasp is decided from the heads (:data:`dvsgrasp.grasp.DECISION_RULES`): ``"applicable"``
-        (the default: the grasp most likely applicable under Table I, tripod wherever power is; chosen by
-        leave-classes-out validation, docs/grasp.md), ``"pinch_first"`` (pinch wherever the pinch head says yes, else
-        ``"applicable"``) or ``"argmax"`` (the paper's decision).
+    grasp_rule : how a grasp is decided from the heads (:data:`dvsgrasp.grasp.DECISION_RULES`): ``"pinch_first"``
+        (the default: pinch wherever the pinch head says yes, else ``"applicable"``; chosen by leave-classes-out
+        validation, docs/grasp.md), ``"applicable"`` (the grasp most likely applicable under Table I, tripod wherever
+        power is) or ``"argmax"`` (the paper's decision).
     fuse_windows : the fused decision looks at the most recent this-many usable windows.
     min_windows : fewest usable windows before a command may issue.
     min_confidence : the fused probability of the chosen grasp must reach this.

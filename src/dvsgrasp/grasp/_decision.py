@@ -19,7 +19,9 @@ Rules (:data:`DECISION_RULES`):
   0.5, the heads' own decision threshold), otherwise ``"applicable"``. Why: Table I's four pinch-only classes are
   exactly where tripod is wrong, and the tripod head says yes by base rate (11 of the 15 training classes allow
   tripod; on classes it never saw it says yes to nearly anything), while the pinch head says yes on specific
-  evidence (a small or thin object). Chosen or not by leave-classes-out validation (docs/grasp.md).
+  evidence (a small or thin object). The pipeline's default since 2026-12-18, chosen by leave-classes-out
+  validation (docs/grasp.md): on classes held out of training 71.47 → 75.97 % applicable, on held-out instances
+  97.97 → 98.76 %.
 """
 
 from __future__ import annotations
@@ -36,9 +38,10 @@ __all__ = ["DECISION_RULES", "DEFAULT_RULE", "decide", "rule_scores"]
 DECISION_RULES = ("argmax", "applicable", "pinch_first")
 #: ``"pinch_first"``: the pinch head's probability from which pinch is decided (the heads' decision threshold).
 PINCH_FIRST_AT = 0.5
-#: The rule the pipeline uses unless told otherwise (chosen by leave-classes-out validation: docs/grasp.md).
-#: :func:`decide` itself and the paper's-rule metrics default to the paper's ``"argmax"``.
-DEFAULT_RULE = "applicable"
+#: The rule the pipeline uses unless told otherwise (chosen by leave-classes-out validation: docs/grasp.md; until
+#: 2026-12-18 ``"applicable"``). :func:`decide` itself and the paper's-rule metrics default to the paper's
+#: ``"argmax"``.
+DEFAULT_RULE = "pinch_first"
 
 _POWER, _PINCH, _TRIPOD = (GRASPS.index(g) for g in ("power", "pinch", "tripod"))
 
