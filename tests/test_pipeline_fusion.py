@@ -46,8 +46,8 @@ def test_fuser_abstains_on_disagreeing_angles_and_says_why():
 
 def test_fuser_abstains_on_low_confidence_and_unreliable_windows():
     f = Fuser(PipelineConfig())
-    for k in range(5):
-        f.add(_w(k, 5.0, p=0.6))
+    for k in range(5):  # decided (>= 0.5) but below the default min_confidence (0.6)
+        f.add(_w(k, 5.0, p=0.55))
     assert "low confidence" in f.final().reason
     f.reset()
     for k in range(5):
@@ -58,13 +58,14 @@ def test_fuser_abstains_on_low_confidence_and_unreliable_windows():
 
 
 def test_fuser_abstains_when_grasps_disagree():
-    f = Fuser(PipelineConfig(grasp_rule="argmax"))
+    # a high min_confidence, so that only the agreement can stop the first windows
+    f = Fuser(PipelineConfig(grasp_rule="argmax", min_confidence=0.95))
     for k, g in enumerate(["pinch", "power", "pinch", "power", "tripod"]):
         f.add(_w(k, 0.0, grasp=g))
     d = f.final()
     assert not d.issued and "disagree on the grasp" in d.reason
     # under the Table I rule power votes count for tripod (it fits wherever power does): pinch against tripod
-    f = Fuser(PipelineConfig())
+    f = Fuser(PipelineConfig(min_confidence=0.95))
     for k, g in enumerate(["pinch", "power", "pinch", "tripod"]):
         f.add(_w(k, 0.0, grasp=g))
     d = f.final()
@@ -113,11 +114,11 @@ def test_the_sequential_rule_commands_after_two_saturated_windows_not_one():
 
 def test_the_sequential_rule_keeps_the_confidence_and_angle_checks_and_weak_windows_wait():
     # 2 windows at 0.96: log-odds 3.18 each, 6.36 < 9.2: wait for the third window
-    f = Fuser(PipelineConfig(min_evidence=9.2))
+    f = Fuser(PipelineConfig(min_evidence=9.2, min_confidence=0.95))
     assert f.add(_w(0, 30.0, p=0.96)) is None and f.add(_w(1, 30.0, p=0.96)) is None
     assert f.add(_w(2, 30.0, p=0.96)).reason == "recent windows agree"
     # enough evidence but below min_confidence: no command
-    f = Fuser(PipelineConfig(min_evidence=4.0))
+    f = Fuser(PipelineConfig(min_evidence=4.0, min_confidence=0.95))
     for k in range(2):
         assert f.add(_w(k, 30.0, p=0.9)) is None
     assert "low confidence" in f.final().reason

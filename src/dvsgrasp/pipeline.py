@@ -100,7 +100,8 @@ class PipelineConfig:
         power is) or ``"argmax"`` (the paper's decision).
     fuse_windows : the fused decision looks at the most recent this-many usable windows.
     min_windows : fewest usable windows before a command may issue.
-    min_confidence : the fused probability of the chosen grasp must reach this.
+    min_confidence : the fused probability of the chosen grasp must reach this (0.6 since 2026-12-18, chosen on the
+        validation split of the decisions table with the ``"pinch_first"`` rule; 0.95 before; docs/pipeline.md).
     min_evidence : the sequential rule (ours; ``None`` turns it off; docs/pipeline.md). A command may also
         issue before ``min_windows`` windows, from two on, once the fused windows' evidence for the fused grasp —
         the sum over them of its log-odds, ``log(p / (1 − p))`` with p clipped to [``EVIDENCE_CLIP``,
@@ -121,7 +122,7 @@ class PipelineConfig:
     grasp_rule: str = DEFAULT_RULE
     fuse_windows: int = 5
     min_windows: int = 3
-    min_confidence: float = 0.95
+    min_confidence: float = 0.6
     min_evidence: float | None = DEFAULT_MIN_EVIDENCE
     min_agreement: float = 0.6
     max_spread_deg: float = 5.0
