@@ -58,18 +58,26 @@ def test_fuser_abstains_on_low_confidence_and_unreliable_windows():
 
 
 def test_fuser_abstains_when_grasps_disagree():
-    # a high min_confidence, so that only the agreement can stop the first windows
+    # min_confidence 0.95 keeps the first three windows (2 of 3 agree) from commanding, so the final abstention
+    # shows the disagreement
     f = Fuser(PipelineConfig(grasp_rule="argmax", min_confidence=0.95))
     for k, g in enumerate(["pinch", "power", "pinch", "power", "tripod"]):
         f.add(_w(k, 0.0, grasp=g))
     d = f.final()
     assert not d.issued and "disagree on the grasp" in d.reason
-    # under the Table I rule power votes count for tripod (it fits wherever power does): pinch against tripod
-    f = Fuser(PipelineConfig(min_confidence=0.95))
-    for k, g in enumerate(["pinch", "power", "pinch", "tripod"]):
+    # under the Table I rule power votes count for tripod (it fits wherever power does): power against tripod is
+    # agreement there, disagreement under the arg-max
+    votes = ["power", "tripod", "power", "tripod"]
+    f = Fuser(PipelineConfig(grasp_rule="applicable", min_confidence=0.5, min_agreement=1.0))
+    for k, g in enumerate(votes):
         f.add(_w(k, 0.0, grasp=g))
     d = f.final()
-    assert not d.issued and "disagree on the grasp (50% < 60%)" in d.reason
+    assert d.issued and d.grasp == "tripod" and d.agreement == 1.0
+    f = Fuser(PipelineConfig(grasp_rule="argmax", min_confidence=0.5, min_agreement=1.0))
+    for k, g in enumerate(votes):
+        f.add(_w(k, 0.0, grasp=g))
+    d = f.final()
+    assert not d.issued and "disagree on the grasp" in d.reason
 
 
 def test_config_is_checked():

@@ -50,8 +50,9 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     from ..grasp import DECISION_RULES, DEFAULT_RULE
 
     p.add_argument("--grasp-rule", choices=DECISION_RULES, default=DEFAULT_RULE,
-                   help=f"how the grasp is decided from the heads (default {DEFAULT_RULE}: the grasp most likely "
-                        "applicable under Table I, tripod wherever power wins; argmax: the paper's)")
+                   help=f"how the grasp is decided from the heads (default {DEFAULT_RULE}; pinch_first: pinch wherever "
+                        "the pinch head says yes, else as applicable; applicable: the grasp most likely applicable "
+                        "under Table I, tripod wherever power wins; argmax: the paper's; docs/grasp.md)")
     _add_model_args(p)
 
 

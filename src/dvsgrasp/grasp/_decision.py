@@ -1,4 +1,5 @@
-"""The hand's grasp from the three heads' probabilities: the paper's arg-max, or the grasp most likely applicable.
+"""The hand's grasp from the three heads' probabilities: the paper's arg-max, the grasp most likely applicable, or
+pinch first (the pipeline's default).
 
 Convention
 ----------
