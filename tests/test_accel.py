@@ -31,33 +31,41 @@ def _masks():
             yield ndimage.binary_dilation(rng.random((h, w)) < 0.01, iterations=int(rng.integers(1, 4)))
 
 
-def test_the_compiled_labelling_numbers_components_and_boxes_as_scipy():
+def _assert_labels_as_scipys(m: np.ndarray) -> None:
+    """The compiled labelling of ``m`` gives scipy.ndimage.label's labels (3 × 3) and find_objects' boxes."""
     from scipy import ndimage
 
     from dvsgrasp.select import _label
 
+    before = _accel.use(True)
+    try:
+        lab, boxes = _label(m)
+    finally:
+        _accel.use(before)
+    ref = ndimage.label(m, structure=np.ones((3, 3), dtype=bool))[0]
+    assert np.array_equal(lab, ref)
+    assert boxes.tolist() == [[b[0].start, b[0].stop, b[1].start, b[1].stop] for b in ndimage.find_objects(ref)]
+
+
+def _assert_distances_as_scipys(m: np.ndarray) -> None:
+    """The compiled squared distance transform of ``m`` is scipy's distance_transform_edt squared."""
+    from scipy import ndimage
+
+    h, w = m.shape
+    d2 = np.empty((h, w), dtype=np.int32)
+    _accel._compiled.sqdist(m.astype(np.uint8), h, w, d2)
+    assert np.array_equal(d2, np.rint(ndimage.distance_transform_edt(~m) ** 2).astype(np.int64))
+
+
+def test_the_compiled_labelling_numbers_components_and_boxes_as_scipy():
     for m in _masks():
-        before = _accel.use(True)
-        try:
-            lab, boxes = _label(m)
-        finally:
-            _accel.use(before)
-        ref = ndimage.label(m, structure=np.ones((3, 3), dtype=bool))[0]
-        objs = [(b[0].start, b[0].stop, b[1].start, b[1].stop) for b in ndimage.find_objects(ref)]
-        assert np.array_equal(lab, ref) and boxes.tolist() == [list(b) for b in objs]
+        _assert_labels_as_scipys(m)
 
 
 def test_the_compiled_distance_transform_is_scipys_squared():
-    from scipy import ndimage
-
     for m in _masks():
-        if not m.any():
-            continue
-        h, w = m.shape
-        d2 = np.empty((h, w), dtype=np.int32)
-        _accel._compiled.sqdist(m.astype(np.uint8), h, w, d2)
-        ref = ndimage.distance_transform_edt(~m)
-        assert np.array_equal(d2, np.rint(ref**2).astype(np.int64))
+        if m.any():
+            _assert_distances_as_scipys(m)
     with pytest.raises(ValueError):  # no pixel to measure from
         _accel._compiled.sqdist(np.zeros(4, dtype=np.uint8), 2, 2, np.empty(4, dtype=np.int32))
     with pytest.raises(ValueError):  # buffers that do not fit the shape
@@ -144,22 +152,11 @@ def test_the_compiled_filter_equals_numpys_on_any_stream(w, h, n, seed, share, c
 @_PROPERTY
 @given(st.integers(1, 60), st.integers(1, 60), st.floats(0.0, 1.0), st.integers(0, 3), st.integers(0, 2**32 - 1))
 def test_the_compiled_components_and_distances_equal_scipys_on_any_mask(h, w, density, grow, seed):
-    from scipy import ndimage
-
-    from dvsgrasp.select import _dilate, _label
+    from dvsgrasp.select import _dilate
 
     m = np.random.default_rng(seed).random((h, w)) < density
     if grow:
         m = _dilate(m, grow)
-    before = _accel.use(True)
-    try:
-        lab, boxes = _label(m)
-    finally:
-        _accel.use(before)
-    ref = ndimage.label(m, structure=np.ones((3, 3), dtype=bool))[0]
-    assert np.array_equal(lab, ref)
-    assert boxes.tolist() == [[b[0].start, b[0].stop, b[1].start, b[1].stop] for b in ndimage.find_objects(ref)]
+    _assert_labels_as_scipys(m)
     if m.any():
-        d2 = np.empty((h, w), dtype=np.int32)
-        _accel._compiled.sqdist(m.astype(np.uint8), h, w, d2)
-        assert np.array_equal(d2, np.rint(ndimage.distance_transform_edt(~m) ** 2).astype(np.int64))
+        _assert_distances_as_scipys(m)
