@@ -49,6 +49,8 @@ def outline(shape: str, n: int = 4000) -> np.ndarray:
         blade = _arc(0, 6, 24, 17, 0, 2 * np.pi, int(n * 0.9))  # wider than tall, as a bat seen from its edge
         handle = np.vstack([_segment((-3, -24), (-3, -11), n // 20), _segment((3, -24), (3, -11), n // 20)])
         return np.vstack([blade, handle])
+    if shape == "tilted_phone":  # a phone turned in depth: a parallelogram, long edges along +y, short ones slanted
+        return _polygon([(-13, -30), (13, -22), (13, 30), (-13, 22)], n)
     if shape.startswith("box"):  # "box1.3": a rectangle 1.3 times as long as wide (squat), long axis along +y
         aspect = float(shape[3:])
         return _polygon([(-16, -16 * aspect), (16, -16 * aspect), (16, 16 * aspect), (-16, 16 * aspect)], n)

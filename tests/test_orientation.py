@@ -101,10 +101,13 @@ def test_diagnostics_are_exposed_and_consistent():
     assert res.smoothed.max() == pytest.approx(1.0) and res.smoothed.min() > 0
     ok = res.edge_ok if res.edge_ok.any() else np.ones_like(res.edge_ok)
     assert res.wd[res.chosen] == np.min(res.wd[ok])
-    assert abs(res.angle_deg - res.grid_angle_deg) <= 2.5
+    assert abs(res.angle_deg - res.grid_angle_deg) <= 2.5 and np.isnan(res.edges_deg).all()
     assert np.all(res.symmetry <= 1.0 + 1e-3)
     unrefined = estimate_orientation(shape_events("can", 25.0), refine=False)
     assert unrefined.angle_deg == unrefined.grid_angle_deg
+    # with edges=True the can's straight sides set the axis last: their mean, near the symmetry axis
+    edged = estimate_orientation(shape_events("can", 25.0), edges=True)
+    assert edged.angle_deg == pytest.approx(np.mean(edged.edges_deg)) and abs(edged.angle_deg - res.angle_deg) <= 10
 
 
 def test_symmetry_curve_matches_the_straightforward_scipy_reflection():

@@ -24,6 +24,35 @@ def test_a_squat_rectangle_gets_its_long_axis(aspect, angle):
     assert r.reliable and err <= 5.0, (r.angle_deg, r.candidates_deg, r.wd)
 
 
+@pytest.mark.parametrize("angle", ANGLES)
+def test_a_box_turned_in_depth_gets_its_long_edges_with_the_edge_step(angle):
+    # a parallelogram (a phone turned in depth, as the real phone): no mirror axis; PCA and the symmetry lean
+    # towards the long diagonal, the straight long edges give the axis (orientation._edges, edges=True)
+    ev = shape_events("tilted_phone", angle)
+    r = estimate_orientation(ev, edges=True)
+    err = angle_error(r.angle_deg, angle)
+    assert r.reliable and err <= 2.0 and np.isfinite(r.edges_deg).all(), (r.angle_deg, r.edges_deg)
+    for method in ("combined", "pca"):
+        assert _err(ev, angle, method)[1] > err + 2.0
+
+
+def test_straight_edges_finds_a_tapered_outlines_sides_and_an_ellipses_flat_arcs():
+    from dvsgrasp.orientation._edges import MIN_EDGE_PROMINENCE, straight_edges
+
+    ev = shape_events("triangle", 0.0)  # sides leaning ±14° from the axis: outside the range around it
+    d, p = straight_edges(ev["x"], ev["y"], 0.0, range_deg=20.0)
+    assert sorted(np.round(d).tolist()) == [-14.0, 14.0] and (p >= MIN_EDGE_PROMINENCE).all()
+    # an ellipse's flat sides count as edges: a long one's stay on its axis; a squat one's lean the same way on
+    # both sides, by 4-7° (the known limit that keeps the step off by default: docs/orientation.md, "Straight edges")
+    ev = shape_events("ellipse", 30.0)
+    d, p = straight_edges(ev["x"], ev["y"], 30.0)
+    assert (p >= MIN_EDGE_PROMINENCE).all() and abs(np.mean(d) - 30.0) <= 1.0
+    ev = shape_events("ellipse:20:28", 30.0)
+    d, p = straight_edges(ev["x"], ev["y"], 30.0)
+    assert (p >= MIN_EDGE_PROMINENCE).all() and 3.0 <= np.mean(d) - 30.0 <= 10.0
+    assert straight_edges(ev["x"][:1], ev["y"][:1], 30.0)[1].tolist() == [0.0, 0.0]
+
+
 @pytest.mark.xfail(strict=True, reason="known limit: a side-view cup whose handle breaks its mirror symmetry; PRST finds "
                    "another axis, PCA follows the handle, and so does `combined` (docs/orientation.md; the real mug too)")
 @pytest.mark.parametrize("angle", ANGLES)

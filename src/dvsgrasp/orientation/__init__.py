@@ -15,7 +15,9 @@ method         what it is
 ``combined``   (the default) the object's events first (:func:`dvsgrasp.select.select_object`: no stray blob,
                no second object), then ``prst`` on them, and of its strong symmetry axes the one along which
                the object is longest; unreliable when the object is clearly elongated and its long axis (PCA)
-               disagrees with the symmetry axis
+               disagrees with the symmetry axis; with ``edges=True`` (not yet the default), last, the
+               straight edges on both sides of the axis, where there are such, set it (a box turned in depth:
+               :mod:`dvsgrasp.orientation._edges`)
 =============  =======================================================================================
 
 Adding a method is one function ``(events, sensor_size, n_events, **options) -> OrientationResult`` and one
@@ -37,6 +39,7 @@ import numpy as np
 from ..events import Recording, check_events, make_events  # noqa: F401 (make_events: the doctest)
 from ..roi import DEFAULT_ROI_FRACTION, DEFAULT_ROI_SIZE, roi_frame
 from ..windows import BackgroundActivityFilter, background_activity_filter
+from ._edges import MIN_EDGE_PROMINENCE, straight_edges
 from ._pca import pca_axis
 from ._prst import (
     DEFAULT_EDGE_THRESHOLD,
@@ -212,6 +215,9 @@ def estimate_orientation(
     select : bool
         For ``"combined"``: find the object's events first (:func:`~dvsgrasp.select.select_object`). False when
         the caller has done so already (:class:`dvsgrasp.chain.WindowChain`).
+    edges : bool
+        For ``"combined"``: let the object's straight edges along the axis set it last
+        (:mod:`~dvsgrasp.orientation._edges`; default False, docs/orientation.md, "Straight edges").
 
     Returns
     -------
@@ -257,7 +263,7 @@ _PRST_DEFAULTS: dict[str, Any] = dict(
     margin=DEFAULT_MARGIN, stride=DEFAULT_STRIDE, mirror_step=2, edge_threshold=DEFAULT_EDGE_THRESHOLD,
     candidates=DEFAULT_CANDIDATES, perpendicular_tol_deg=15.0, min_symmetry=DEFAULT_MIN_SYMMETRY, refine=True,
     min_peak_symmetry=DEFAULT_MIN_PEAK_SYMMETRY, pad_square=True, min_events=10, line_std_px=0.5, select=True,
-    frame="sensor",
+    frame="sensor", edges=False,
 )
 _OPTIONS = frozenset(_PRST_DEFAULTS)
 
@@ -451,7 +457,11 @@ def _combined(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **opt
     compared with its width wins. For a clearly elongated object (√(λ1/λ2) ≥ ``ELONGATED``) the long
     axis is the grasp axis too, so a symmetry axis more than 10° from it is a conflict: ``reliable=False``.
     Otherwise the window is as reliable as PRST's own answer (its W_D choice's S against ``min_peak_symmetry``),
-    also where the extents chose another strong candidate (those rise at least halfway up S).
+    also where the extents chose another strong candidate (those rise at least halfway up S). With ``edges=True``
+    (not yet the default: docs/orientation.md, "Straight edges"), last, where the object has a prominent straight
+    edge on each side of the axis within ``EDGE_RANGE_DEG`` of it (a box turned in depth is a parallelogram whose
+    diagonal its symmetry follows; :mod:`~dvsgrasp.orientation._edges`), the mean of the two edges' directions is
+    the axis (``edges_deg``).
     """
     if options.get("select", True):
         sel = select_object(ev, sensor_size)
@@ -482,7 +492,14 @@ def _combined(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **opt
     if not reason and r.elongation >= ELONGATED and angle_error(r.angle_deg, r.pca_deg) > 10.0:
         reason = (f"the symmetry axis ({r.angle_deg:+.1f}°) and the long axis ({r.pca_deg:+.1f}°) of an elongated "
                   "object disagree")
-    return replace(r, method="combined", reliable=not reason, reason=reason, selected_share=share)
+    r = replace(r, method="combined", reliable=not reason, reason=reason, selected_share=share)
+    if options.get("edges", False) and r.roi is not None and np.isfinite(r.angle_deg):
+        # last, the straight edges along the axis set it where both sides have one (._edges: a box turned in
+        # depth); the window's reliability stays the symmetry axis'
+        d, p = straight_edges(used["x"][r.roi.inside], used["y"][r.roi.inside], r.angle_deg)
+        if (p >= MIN_EDGE_PROMINENCE).all():
+            r = replace(r, angle_deg=wrap_angle(float(d.mean())), edges_deg=tuple(wrap_angle(d).tolist()))
+    return r
 
 
 register_method("combined", _combined, "combined (ours)",

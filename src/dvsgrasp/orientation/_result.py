@@ -92,6 +92,9 @@ class OrientationResult:
     selected_share : float
         ``combined``: the share of the window's (filtered) events kept as the object (1.0: nothing dropped);
         NaN for the methods without object selection.
+    edges_deg : (float, float)
+        ``combined`` with ``edges=True``: the directions of the straight edges left and right of the axis that set
+        it (their mean is ``angle_deg``); NaN where they did not (no prominent edge on both sides; otherwise).
     """
 
     angle_deg: float
@@ -117,6 +120,7 @@ class OrientationResult:
     pca_deg: float = float("nan")
     elongation: float = float("nan")
     selected_share: float = float("nan")
+    edges_deg: tuple[float, float] = (float("nan"), float("nan"))
 
     def to_dict(self, diagnostics: bool = False) -> dict[str, Any]:
         """JSON-ready summary: ``angle_deg`` (None for NaN), ``reliable``, ``method``, ``reason``, counts;
@@ -139,4 +143,6 @@ class OrientationResult:
             d["edge_ok"] = [bool(v) for v in self.edge_ok]
             d["edge_score"] = [round(float(v), 4) for v in self.edge_score]
             d["peak_symmetry"] = round(float(self.peak_symmetry), 5)
+            if np.isfinite(self.edges_deg[0]):
+                d["edges_deg"] = [round(float(v), 3) for v in self.edges_deg]
         return d
