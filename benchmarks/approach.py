@@ -10,7 +10,8 @@ selection, ``combined`` orientation, grasp input, the model's heads) and is scor
 the orientation within ±10° of the truth (every class; an abstention is a miss), the grasp decided by the pipeline's
 grasp rule applicable (Table III's columns: the seen classes' held-out instance, the unseen classes). The pipeline is
 also run on each of those recordings as a hand would run it: its command (right: an applicable grasp within 10° of
-the axis), the time to command and the growth at the command.
+the axis; a wrong one counted by what is wrong, the angle or the grasp or both), the time to command and the growth
+at the command. A build with ``--scene`` (a reach in clutter) is measured the same way.
 
 Nothing here is tuned; it measures the shipped defaults on a motion the default benchmark does not show.
 """
@@ -78,7 +79,9 @@ def measure(folder: Path, model_dir: Path | None = None, grasp_rule: str | None 
             d = pipe.finish()
             c = {"column": column, "issued": d.issued}
             if d.issued:
-                c["right"] = bool(d.grasp in TABLE_I[r["class"]] and angle_error(d.angle_deg, r["axis_deg"]) <= 10.0)
+                c["grasp_ok"] = d.grasp in TABLE_I[r["class"]]
+                c["angle_ok"] = bool(angle_error(d.angle_deg, r["axis_deg"]) <= 10.0)
+                c["right"] = c["grasp_ok"] and c["angle_ok"]
                 c["time_ms"] = (d.t_us - t0) / 1e3
                 c["growth"] = 1.0 / max(1.0 - (d.t_us - t0) * 1e-6 / tau, 0.25)
             commands.append(c)
@@ -101,6 +104,8 @@ def measure(folder: Path, model_dir: Path | None = None, grasp_rule: str | None 
         out[f"commands_{col}"] = {
             "approaches": len(cs), "issued": len(iss) / len(cs) if cs else None,
             "wrong": float(np.mean([not c["right"] for c in iss])) if iss else None,
+            "wrong_angle": float(np.mean([not c["angle_ok"] for c in iss])) if iss else None,
+            "wrong_grasp": float(np.mean([not c["grasp_ok"] for c in iss])) if iss else None,
             "time_to_command_ms": float(np.median([c["time_ms"] for c in iss])) if iss else None,
             "growth_at_command": float(np.median([c["growth"] for c in iss])) if iss else None}
     return out
@@ -118,12 +123,13 @@ def table(res: dict) -> str:
     for b in res["bins"]:
         lines.append(f"| {b['growth']} | {b['windows']} | {_pct(b['orientation'])} | {_pct(b['grasp_seen'])} "
                      f"({b['grasp_seen_windows']}) | {_pct(b['grasp_unseen'])} ({b['grasp_unseen_windows']}) |")
-    lines += ["", "| approaches | commands issued | wrong commands | time to command (median) | growth at the command "
-              "(median) |", "|---|---:|---:|---:|---:|"]
+    lines += ["", "| approaches | commands issued | wrong commands | … the angle / the grasp wrong | time to command "
+              "(median) | growth at the command (median) |", "|---|---:|---:|---:|---:|---:|"]
     for col in ("seen", "unseen"):
         c = res[f"commands_{col}"]
         t, g = c["time_to_command_ms"], c["growth_at_command"]
         lines.append(f"| {col} ({c['approaches']}) | {_pct(c['issued'])} | {_pct(c['wrong'])} | "
+                     f"{_pct(c['wrong_angle'])} / {_pct(c['wrong_grasp'])} | "
                      + ("— | — |" if t is None else f"{t:.1f} ms | ×{g:.2f} |"))
     return "\n".join(lines)
 

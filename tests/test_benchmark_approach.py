@@ -28,6 +28,9 @@ def test_the_approach_benchmark_scores_windows_by_growth_and_the_commands(tmp_pa
     assert res["bins"][-1]["windows"] > 0  # a reach of 0.2-0.4 s grows the image past ×2.2 within 8 windows
     assert res["commands_seen"]["approaches"] == 4 and res["commands_unseen"]["approaches"] == 12  # pen i2; fork all
     assert (tmp_path / "f.png").stat().st_size > 10_000 and "growth at the command" in out.stdout
+    for c in (res["commands_seen"], res["commands_unseen"]):  # a wrong command: its angle, its grasp or both
+        if c["wrong"] is not None:
+            assert max(c["wrong_angle"], c["wrong_grasp"]) <= c["wrong"] <= c["wrong_angle"] + c["wrong_grasp"]
     # a build without a reach is refused with the reason
     build_benchmark(tmp_path / "plain", seed=1, classes=["pen"], instances=1, rotation_step=180.0, workers=1,
                     progress=False)

@@ -151,8 +151,6 @@ def test_an_approach_build_records_each_recordings_time_to_contact_and_the_cli_t
     for bad in [(1.0, 0.2), (0.0, 1.0), (0.2, 100.0), (0.5,)]:
         with pytest.raises(ValueError, match="approach_range"):
             build_benchmark(tmp_path / "bad", approach_range=bad, **_KW)
-    with pytest.raises(ValueError, match="clean scene"):
-        build_benchmark(tmp_path / "bad", approach_range=(0.2, 1.0), scene="cluttered", **_KW)
     from dvsgrasp.cli import main
 
     out = tmp_path / "s"
@@ -160,6 +158,21 @@ def test_an_approach_build_records_each_recordings_time_to_contact_and_the_cli_t
                  "--no-progress", "--workers", "1", "--approach", "0.3", "2"]) == 0
     assert all(0.3 <= r["time_to_contact_s"] <= 2.0 for r in read_manifest(out))
     capsys.readouterr()
-    for bad in (["0", "2"], ["0.5", "2", "--scene", "held"]):
+    for bad in (["0", "2"], ["0.5", "100", "--scene", "held"]):
         assert main(["synth", str(tmp_path / "x"), "--approach", *bad, "--no-progress"]) == 2
         assert "--approach" in capsys.readouterr().err
+
+
+def test_a_reach_in_a_scene_brings_the_target_and_its_surroundings_nearer(tmp_path):
+    kw = {**_KW, "classes": ["thumb_drive"], "rotation_step": 180.0, "min_windows": 4}
+    rows = build_benchmark(tmp_path / "r", scene="held", approach_range=(0.3, 0.3), **kw)
+    still = build_benchmark(tmp_path / "s", scene="held", **kw)
+    for r, s in zip(rows, still):
+        assert r["time_to_contact_s"] == 0.3 and r["scene"]["scale"] == s["scene"]["scale"]  # the same scene
+        boxes = [b for b in r["scene"]["target_box"] if b is not None]
+        diag = [np.hypot(b[2] - b[0], b[3] - b[1]) for b in boxes]
+        fixed = [np.hypot(b[2] - b[0], b[3] - b[1]) for b in s["scene"]["target_box"] if b is not None]
+        assert diag[-1] > 1.4 * max(diag[0], np.median(fixed)), (diag, fixed)  # the target looms
+    again = build_benchmark(tmp_path / "again", scene="held", approach_range=(0.3, 0.3), **kw)
+    assert [(tmp_path / "r" / r["file"]).read_bytes() for r in rows] == [
+        (tmp_path / "again" / r["file"]).read_bytes() for r in again]

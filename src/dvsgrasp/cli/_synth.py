@@ -52,7 +52,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--approach", type=float, nargs=2, metavar=("LO", "HI"),
                    help="a real reach in every recording: its time to contact drawn log-uniformly in [LO, HI] seconds, "
                         "so the object looms until its image has grown 4 times (40 cm to 10 cm); e.g. 0.5 2 "
-                        "with --min-windows 8 (default: none; clean scenes only; docs/simulator.md)")
+                        "with --min-windows 8 (default: none; with --scene, the whole scene looms; docs/simulator.md)")
     p.add_argument("--contact-sheet", metavar="PATH", help="also save a PNG with one event frame per class, instance and pose")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_scheduler_arg(p)

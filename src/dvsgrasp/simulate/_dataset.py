@@ -270,9 +270,8 @@ def check_options(classes: Sequence[str] | None, instances: int, rotation_step: 
         if len(approach_range) != 2 or not lo <= float(approach_range[0]) <= float(approach_range[1]) <= hi:
             raise ValueError(f"approach_range must be (lo, hi) seconds with {lo:g} <= lo <= hi <= {hi:g}, "
                              f"got {approach_range}")
-        if scene != "clean":
-            raise ValueError("approach_range needs the clean scene (a scene's canvas covers the view only at its own "
-                             "distance)")
+        # a reach only brings the scene nearer: its canvas, which covers the view at the scene's distance, covers it
+        # all the more once the image has grown (unlike size_range, which also takes it farther)
         approach_range = (float(approach_range[0]), float(approach_range[1]))
     rots = rotations(rotation_step)
     return classes, size_range, speed_range, approach_range, rots
