@@ -68,6 +68,17 @@ def test_text_variants(tmp_path):
     path.write_text("1,2,3\n")
     with pytest.raises(CorruptDataError, match="columns"):
         dvsgrasp.read_events(path)
+    # no events: the size must come from the comments (or the format), else the file is refused, not read as 0 x 0
+    path.write_text("# width: 128\n# height: 96\nt,x,y,p\n")
+    rec = dvsgrasp.read_events(path)
+    assert len(rec.events) == 0 and rec.sensor_size == (128, 96)
+    for empty in ("", "t,x,y,p\n"):
+        path.write_text(empty)
+        with pytest.raises(FormatError, match="no sensor size"):
+            dvsgrasp.read_events(path)
+    edvs = tmp_path / "e.dvs"
+    edvs.write_text("")
+    assert dvsgrasp.read_events(edvs).sensor_size == (128, 128)
 
 
 def test_npz_foreign_layouts(tmp_path):

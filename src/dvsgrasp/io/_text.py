@@ -195,8 +195,11 @@ def read(path: str) -> Recording:
         probe = _Parser(path)
         with _open(path) as f:
             probe.header(f)
-        return Recording(np.zeros(0, EVENT_DTYPE), probe.meta.get("width", 0), probe.meta.get("height", 0),
-                         format="csv", meta=probe.meta, path=path)
+        if not ("width" in probe.meta and "height" in probe.meta) and _suffix(path) not in _DEFAULT_SENSOR:
+            # nothing to take the size from: an empty recording of unknown size is no recording
+            raise FormatError(f"{path}: no events and no '# width' / '# height' comment, so no sensor size")
+        w, h = (probe.meta["width"], probe.meta["height"]) if "width" in probe.meta else _DEFAULT_SENSOR[_suffix(path)]
+        return Recording(np.zeros(0, EVENT_DTYPE), w, h, format="csv", meta=probe.meta, path=path)
     ev = chunks[0].events if len(chunks) == 1 else np.concatenate([c.events for c in chunks])
     return chunks[0].with_events(ev)
 
