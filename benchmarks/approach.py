@@ -87,7 +87,9 @@ def measure(folder: Path, model_dir: Path | None = None, grasp_rule: str | None 
             commands.append(c)
     g = np.array([p[0] for p in per_window])
     which = np.clip(np.searchsorted(BINS, g, side="right") - 1, 0, len(BINS) - 2)
-    out: dict = {"folder": str(folder), "grasp_rule": config.grasp_rule, "recordings": len(rows),
+    built = json.loads((folder / "benchmark.json").read_text()) if (folder / "benchmark.json").is_file() else {}
+    out: dict = {"folder": str(folder), "scene": built.get("scene", "clean"), "grasp_rule": config.grasp_rule,
+                 "recordings": len(rows),
                  "windows": len(per_window), "bins": []}
     for i in range(len(BINS) - 1):
         sel = [p for p, k in zip(per_window, which) if k == i]
@@ -116,7 +118,7 @@ def _pct(v) -> str:
 
 
 def table(res: dict) -> str:
-    lines = [f"{res['folder']}: {res['recordings']} recordings, {res['windows']} windows; grasp rule "
+    lines = [f"{res['folder']} ({res['scene']}): {res['recordings']} recordings, {res['windows']} windows; grasp rule "
              f"{res['grasp_rule']}", "",
              "| growth | windows | orientation within ±10° | grasp applicable, seen held-out instance | grasp applicable, "
              "unseen |", "|---|---:|---:|---:|---:|"]
@@ -150,7 +152,8 @@ def figure(res: dict, path: Path) -> None:
     ax.set_ylim(0, 101)
     ax.grid(alpha=0.3)
     ax.legend(loc="lower left", fontsize=8)
-    ax.set_title("A looming object: the shipped defaults as the reach closes in", fontsize=10)
+    where = "" if res.get("scene", "clean") == "clean" else f" in a {res['scene']} scene"
+    ax.set_title(f"A looming object{where}: the shipped defaults as the reach closes in", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
