@@ -77,8 +77,9 @@ def measure(folder: Path, model_dir: Path | None = None, grasp_rule: str | None 
             pipe = Pipeline(rec.sensor_size, model=model, config=replace(config, n_events=n))
             pipe.feed(rec.events)
             d = pipe.finish()
-            c = {"column": column, "issued": d.issued}
+            c = {"file": r["file"], "class": r["class"], "axis_deg": r["axis_deg"], "column": column, "issued": d.issued}
             if d.issued:
+                c.update(angle_deg=d.angle_deg, grasp=d.grasp)
                 c["grasp_ok"] = d.grasp in TABLE_I[r["class"]]
                 c["angle_ok"] = bool(angle_error(d.angle_deg, r["axis_deg"]) <= 10.0)
                 c["right"] = c["grasp_ok"] and c["angle_ok"]
@@ -89,7 +90,7 @@ def measure(folder: Path, model_dir: Path | None = None, grasp_rule: str | None 
     which = np.clip(np.searchsorted(BINS, g, side="right") - 1, 0, len(BINS) - 2)
     built = json.loads((folder / "benchmark.json").read_text()) if (folder / "benchmark.json").is_file() else {}
     out: dict = {"folder": str(folder), "scene": built.get("scene", "clean"), "grasp_rule": config.grasp_rule,
-                 "recordings": len(rows),
+                 "commands": commands, "recordings": len(rows),
                  "windows": len(per_window), "bins": []}
     for i in range(len(BINS) - 1):
         sel = [p for p, k in zip(per_window, which) if k == i]

@@ -5,8 +5,9 @@ validation data only.
 
 Runs ``combined`` with and without the step on
 
-- every window of the benchmark's **15 seen classes** (Table II's way: a 10 ms background-activity filter per
-  recording, within ±10° of the recording's axis, an abstention a miss), per class;
+- every window of the benchmark's **15 seen classes** (Table II's windows: a 10 ms background-activity filter per
+  recording; scored within ±10° of the recording's axis with an abstention a miss, stricter than Table II, which
+  scores every estimate), per class;
 - the **development** real recordings (the long pen, the scissors, the phone; docs/real.md) through
   :func:`dvsgrasp.evaluate.real_results`: accuracy within ±10° of the labels, coverage, rotation equivariance, and
   the grasp heads' applicable share (the pipeline runs ``combined`` as it is, so the grasp column changes only

@@ -6,6 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from dvsgrasp.simulate import build_benchmark
@@ -28,9 +29,18 @@ def test_the_approach_benchmark_scores_windows_by_growth_and_the_commands(tmp_pa
     assert res["bins"][-1]["windows"] > 0  # a reach of 0.2-0.4 s grows the image past ×2.2 within 8 windows
     assert res["commands_seen"]["approaches"] == 4 and res["commands_unseen"]["approaches"] == 12  # pen i2; fork all
     assert (tmp_path / "f.png").stat().st_size > 10_000 and "growth at the command" in out.stdout
-    for c in (res["commands_seen"], res["commands_unseen"]):  # a wrong command: its angle, its grasp or both
-        if c["wrong"] is not None:
-            assert max(c["wrong_angle"], c["wrong_grasp"]) <= c["wrong"] <= c["wrong_angle"] + c["wrong_grasp"]
+    from dvsgrasp.grasp import TABLE_I
+    from dvsgrasp.orientation import angle_error
+
+    for col in ("seen", "unseen"):  # each rate from the commands themselves, against the manifest's truth
+        issued = [c for c in res["commands"] if c["column"] == col and c["issued"]]
+        c = res[f"commands_{col}"]
+        assert c["issued"] == len(issued) / c["approaches"]
+        if issued:
+            angle = [angle_error(x["angle_deg"], x["axis_deg"]) > 10.0 for x in issued]
+            grasp = [x["grasp"] not in TABLE_I[x["class"]] for x in issued]
+            assert c["wrong_angle"] == np.mean(angle) and c["wrong_grasp"] == np.mean(grasp)
+            assert c["wrong"] == np.mean(np.logical_or(angle, grasp))
     # a build without a reach is refused with the reason
     build_benchmark(tmp_path / "plain", seed=1, classes=["pen"], instances=1, rotation_step=180.0, workers=1,
                     progress=False)

@@ -72,7 +72,7 @@ def test_text_variants(tmp_path):
     path.write_text("# width: 128\n# height: 96\nt,x,y,p\n")
     rec = dvsgrasp.read_events(path)
     assert len(rec.events) == 0 and rec.sensor_size == (128, 96)
-    for empty in ("", "t,x,y,p\n"):
+    for empty in ("", "t,x,y,p\n", "# width: 64\nt,x,y,p\n"):
         path.write_text(empty)
         with pytest.raises(FormatError, match="no sensor size"):
             dvsgrasp.read_events(path)

@@ -39,11 +39,11 @@ def test_a_box_turned_in_depth_gets_its_long_edges_with_the_edge_step(angle):
 def test_straight_edges_finds_a_tapered_outlines_sides_and_an_ellipses_flat_arcs():
     from dvsgrasp.orientation._edges import MIN_EDGE_PROMINENCE, straight_edges
 
-    ev = shape_events("triangle", 0.0)  # sides leaning ±14° from the axis: outside the range around it
+    ev = shape_events("triangle", 0.0)  # sides leaning ±14° from the axis: found within a range of ±20°
     d, p = straight_edges(ev["x"], ev["y"], 0.0, range_deg=20.0)
     assert sorted(np.round(d).tolist()) == [-14.0, 14.0] and (p >= MIN_EDGE_PROMINENCE).all()
     # an ellipse's flat sides count as edges: a long one's stay on its axis; a squat one's lean the same way on
-    # both sides, by 4-7° (the known limit that keeps the step off by default: docs/orientation.md, "Straight edges")
+    # both sides, by up to about 6.5° (the known limit that keeps the step off by default: docs/orientation.md)
     ev = shape_events("ellipse", 30.0)
     d, p = straight_edges(ev["x"], ev["y"], 30.0)
     assert (p >= MIN_EDGE_PROMINENCE).all() and abs(np.mean(d) - 30.0) <= 1.0

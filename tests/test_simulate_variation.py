@@ -163,16 +163,35 @@ def test_an_approach_build_records_each_recordings_time_to_contact_and_the_cli_t
         assert "--approach" in capsys.readouterr().err
 
 
+@pytest.mark.filterwarnings("ignore:.*fewer than 8 full windows")  # a short reach may end at the fourfold growth
 def test_a_reach_in_a_scene_brings_the_target_and_its_surroundings_nearer(tmp_path):
-    kw = {**_KW, "classes": ["thumb_drive"], "rotation_step": 180.0, "min_windows": 4}
-    rows = build_benchmark(tmp_path / "r", scene="held", approach_range=(0.3, 0.3), **kw)
-    still = build_benchmark(tmp_path / "s", scene="held", **kw)
+    kw = {**_KW, "classes": ["thumb_drive"], "rotation_step": 180.0, "min_windows": 8}
+    rows = build_benchmark(tmp_path / "r", scene="cluttered", approach_range=(0.2, 0.2), **kw)
+    still = build_benchmark(tmp_path / "s", scene="cluttered", **kw)
+    per_window = ("target_share", "target_box")
+    checked = 0
     for r, s in zip(rows, still):
-        assert r["time_to_contact_s"] == 0.3 and r["scene"]["scale"] == s["scene"]["scale"]  # the same scene
-        boxes = [b for b in r["scene"]["target_box"] if b is not None]
-        diag = [np.hypot(b[2] - b[0], b[3] - b[1]) for b in boxes]
-        fixed = [np.hypot(b[2] - b[0], b[3] - b[1]) for b in s["scene"]["target_box"] if b is not None]
-        assert diag[-1] > 1.4 * max(diag[0], np.median(fixed)), (diag, fixed)  # the target looms
-    again = build_benchmark(tmp_path / "again", scene="held", approach_range=(0.3, 0.3), **kw)
+        assert r["time_to_contact_s"] == 0.2
+        # the same scene (its objects, the hand, the table, the distance), only nearer over time
+        assert {k: v for k, v in r["scene"].items() if k not in per_window} == {
+            k: v for k, v in s["scene"].items() if k not in per_window}
+        # the target's box grows as the reach says: by 1 / (1 - t/τ) at each window's middle event
+        t = read_events(tmp_path / "r" / r["file"]).events["t"]
+        boxes = r["scene"]["target_box"]
+        ks = [k for k, b in enumerate(boxes) if b is not None and min(b[:2]) > 1 and max(b[2:]) < 126]  # clear of the border
+        diag = {k: np.hypot(boxes[k][2] - boxes[k][0], boxes[k][3] - boxes[k][1]) for k in ks}
+        growth = {k: 1.0 / (1.0 - t[2000 * k + 1000] * 1e-6 / 0.2) for k in ks}
+        if len(ks) >= 3 and growth[ks[-1]] / growth[ks[0]] > 1.15:
+            checked += 1
+            slope = np.polyfit(np.log([growth[k] for k in ks]), np.log([diag[k] for k in ks]), 1)[0]
+            # size ∝ growth; a little faster, since a window's box also spans the edges' sweep, which speeds up
+            assert 0.8 <= slope <= 1.7, (slope, diag, growth)
+    assert checked >= 1
+    again = build_benchmark(tmp_path / "again", scene="cluttered", approach_range=(0.2, 0.2), **kw)
     assert [(tmp_path / "r" / r["file"]).read_bytes() for r in rows] == [
         (tmp_path / "again" / r["file"]).read_bytes() for r in again]
+    from dvsgrasp.cli import main
+
+    assert main(["synth", str(tmp_path / "cli"), "--classes", "pen", "--instances", "1", "--rotation-step", "180",
+                 "--scene", "held", "--approach", "0.3", "2", "--no-progress", "--workers", "1"]) == 0
+    assert all("scene" in r and 0.3 <= r["time_to_contact_s"] <= 2.0 for r in read_manifest(tmp_path / "cli"))

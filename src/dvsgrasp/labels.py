@@ -293,16 +293,14 @@ def dominant_line_deg(x: np.ndarray, y: np.ndarray, bins_deg: float = 1.0) -> fl
     Neither PRST nor PCA: an estimate that looks at straight edges (a pen's sides, a phone's long edges, a mug's
     walls), so that a label proposal does not only echo the methods it will judge.
     """
+    from .orientation._edges import fired_pixels, offset_counts
+
     if len(x) < 2:
         return float("nan")
-    px = np.unique(np.stack([x, y], 1).astype(np.int64), axis=0).astype(float)  # each fired pixel once
-    px -= px.mean(axis=0)
+    px = fired_pixels(x, y)
     theta = np.radians(np.arange(-90.0, 90.0, bins_deg))
-    rho = px[:, 0:1] * np.cos(theta) + px[:, 1:2] * np.sin(theta)  # (points, angles)
-    r = np.rint(rho - rho.min()).astype(np.int64)
-    n_r = int(r.max()) + 1
-    acc = np.zeros((len(theta), n_r + 2))
-    np.add.at(acc, (np.broadcast_to(np.arange(len(theta)), r.shape), r + 1), 1.0)
+    rho = np.cos(theta)[:, None] * px[0] + np.sin(theta)[:, None] * px[1]  # (angles, points)
+    acc = np.pad(offset_counts(np.rint(rho - rho.min()).astype(np.int64))[0], ((0, 0), (1, 1)))
     best = (acc[:, :-2] + acc[:, 1:-1] + acc[:, 2:]).max(axis=1)
     best = best + 0.5 * (np.roll(best, 1) + np.roll(best, -1))  # neighbouring angles: a steadier peak
     return float(np.degrees(theta[int(np.argmax(best))]))

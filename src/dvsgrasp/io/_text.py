@@ -160,19 +160,33 @@ def _blocks(path: str, chunk_events: int) -> Iterator[tuple[_Parser, np.ndarray,
         raise CorruptDataError(f"{path}: not UTF-8 text ({one_line(exc)})") from None
 
 
-def iter_chunks(path: str, chunk_events: int) -> Iterator[Recording]:
+def _header(path: str) -> dict[str, Any]:
+    """The header's metadata (``width``, ``height`` from its comments, among others)."""
     probe = _Parser(path)
     with _open(path) as f:
         try:
             probe.header(f)
         except UnicodeDecodeError as exc:
             raise CorruptDataError(f"{path}: not UTF-8 text ({one_line(exc)})") from None
-    meta = dict(probe.meta)
+    return dict(probe.meta)
+
+
+def _declared_size(meta: dict[str, Any], path: str) -> tuple[int, int] | None:
+    """The sensor size the file states (both comments) or its format implies; None when neither says it (``meta``
+    records where a format's size came from)."""
     if "width" in meta and "height" in meta:
-        w, h = meta["width"], meta["height"]
-    elif _suffix(path) in _DEFAULT_SENSOR:
-        w, h = _DEFAULT_SENSOR[_suffix(path)]
+        return meta["width"], meta["height"]
+    if _suffix(path) in _DEFAULT_SENSOR:
         meta["sensor_size_from"] = f"the {_suffix(path)} format (eDVS128)"
+        return _DEFAULT_SENSOR[_suffix(path)]
+    return None
+
+
+def iter_chunks(path: str, chunk_events: int) -> Iterator[Recording]:
+    meta = _header(path)
+    size = _declared_size(meta, path)
+    if size is not None:
+        w, h = size
     else:
         mx = my = -1
         for _, ev, _ in _blocks(path, chunk_events):
@@ -192,14 +206,11 @@ def iter_chunks(path: str, chunk_events: int) -> Iterator[Recording]:
 def read(path: str) -> Recording:
     chunks = list(iter_chunks(path, 1 << 20))
     if not chunks:
-        probe = _Parser(path)
-        with _open(path) as f:
-            probe.header(f)
-        if not ("width" in probe.meta and "height" in probe.meta) and _suffix(path) not in _DEFAULT_SENSOR:
-            # nothing to take the size from: an empty recording of unknown size is no recording
-            raise FormatError(f"{path}: no events and no '# width' / '# height' comment, so no sensor size")
-        w, h = (probe.meta["width"], probe.meta["height"]) if "width" in probe.meta else _DEFAULT_SENSOR[_suffix(path)]
-        return Recording(np.zeros(0, EVENT_DTYPE), w, h, format="csv", meta=probe.meta, path=path)
+        meta = _header(path)
+        size = _declared_size(meta, path)
+        if size is None:  # nothing to take the size from: an empty recording of unknown size is no recording
+            raise FormatError(f"{path}: no events and no '# width' / '# height' comments, so no sensor size")
+        return Recording(np.zeros(0, EVENT_DTYPE), *size, format="csv", meta=meta, path=path)
     ev = chunks[0].events if len(chunks) == 1 else np.concatenate([c.events for c in chunks])
     return chunks[0].with_events(ev)
 

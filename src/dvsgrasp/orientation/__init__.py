@@ -495,8 +495,9 @@ def _combined(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **opt
     r = replace(r, method="combined", reliable=not reason, reason=reason, selected_share=share)
     if options.get("edges", False) and r.roi is not None and np.isfinite(r.angle_deg):
         # last, the straight edges along the axis set it where both sides have one (._edges: a box turned in
-        # depth); the window's reliability stays the symmetry axis'
-        d, p = straight_edges(used["x"][r.roi.inside], used["y"][r.roi.inside], r.angle_deg)
+        # depth), on all the object's events: the 98 % box, turned to a parallelogram's diagonal, clips the long
+        # edges' ends; the window's reliability stays the symmetry axis'
+        d, p = straight_edges(used["x"], used["y"], r.angle_deg)
         if (p >= MIN_EDGE_PROMINENCE).all():
             r = replace(r, angle_deg=wrap_angle(float(d.mean())), edges_deg=tuple(wrap_angle(d).tolist()))
     return r

@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-__all__ = ["EDGE_RANGE_DEG", "MIN_EDGE_PROMINENCE", "straight_edges"]
+__all__ = ["EDGE_RANGE_DEG", "MIN_EDGE_PROMINENCE", "straight_edges", "fired_pixels", "offset_counts"]
 
 #: How far from the symmetry axis the straight edges are looked for, degrees (chosen: docs/orientation.md).
 EDGE_RANGE_DEG = 10.0
@@ -26,8 +26,29 @@ EDGE_RANGE_DEG = 10.0
 MIN_EDGE_PROMINENCE = 0.3
 
 _BAND = 2      # the band's width across the line, pixels
-PLATEAU = 0.95  # directions whose prominence is within this share of the best hold the same edge
+_PLATEAU = 0.95  # directions whose prominence is within this share of the best hold the same edge
 _SIDE = (4, 5)  # the bands either side whose mean is the background, pixels away
+
+
+def fired_pixels(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Each fired pixel once, ``(2, n)`` float: x and y about their mean, in (x, y) order (a Hough transform's
+    points: a pixel that fired ten times is one point of a line, not ten)."""
+    px = np.unique((np.asarray(x, dtype=np.int64) << 32) | (np.asarray(y, dtype=np.int64) & 0xFFFFFFFF))
+    pts = np.empty((2, len(px)))
+    pts[0] = px >> 32
+    pts[1] = px & 0xFFFFFFFF
+    pts -= pts.mean(axis=1, keepdims=True) if len(px) else 0.0
+    return pts
+
+
+def offset_counts(bins: np.ndarray) -> tuple[np.ndarray, int]:
+    """A Hough accumulator: ``bins`` ``(K, n)`` integer offset bins of n points under K directions; returns the
+    counts ``(K, nb)`` of every bin from the lowest, and the lowest bin's value."""
+    lo = int(bins.min())
+    nb = int(bins.max()) - lo + 1
+    k = bins.shape[0]
+    acc = np.bincount((bins - lo + np.arange(k)[:, None] * nb).ravel(), minlength=k * nb)
+    return acc.reshape(k, nb).astype(np.float64), lo
 
 
 def straight_edges(x: np.ndarray, y: np.ndarray, axis_deg: float, range_deg: float = EDGE_RANGE_DEG,
@@ -58,13 +79,9 @@ def straight_edges(x: np.ndarray, y: np.ndarray, axis_deg: float, range_deg: flo
     >>> d.tolist(), bool((p > 0.9).all())
     ([5.0, 5.0], True)
     """
-    px = np.unique((np.asarray(x, dtype=np.int64) << 32) | (np.asarray(y, dtype=np.int64) & 0xFFFFFFFF))
-    if len(px) < 2:
+    pts = fired_pixels(x, y)
+    if pts.shape[1] < 2:
         return np.full(2, float(axis_deg)), np.zeros(2)
-    pts = np.empty((2, len(px)))
-    pts[0] = px >> 32
-    pts[1] = (px & 0xFFFFFFFF).astype(np.int64)
-    pts -= pts.mean(axis=1, keepdims=True)
     a = math.radians(axis_deg)
     along = -math.sin(a) * pts[0] + math.cos(a) * pts[1]
     lo, hi = np.percentile(along, (2.0, 98.0))
@@ -72,11 +89,10 @@ def straight_edges(x: np.ndarray, y: np.ndarray, axis_deg: float, range_deg: flo
     deg = axis_deg + np.arange(-range_deg, range_deg + 0.5 * step_deg, step_deg)
     t = np.radians(deg)
     rho = np.floor(np.cos(t)[:, None] * pts[0] + np.sin(t)[:, None] * pts[1]).astype(np.int64)  # across each line
-    pad = _SIDE[1] + _BAND
-    r0 = int(rho.min()) - pad
-    nb = int(rho.max()) - r0 + pad + 1
-    acc = np.bincount((rho - r0 + np.arange(len(t))[:, None] * nb).ravel(), minlength=len(t) * nb)
-    acc = acc.reshape(len(t), nb).astype(np.float64)
+    counts, lo = offset_counts(rho)
+    pad = _SIDE[1] + _BAND  # empty bins either side, so that every bin has its side bands
+    acc = np.pad(counts, ((0, 0), (pad, pad)))
+    r0 = lo - pad
     band = acc[:, :-1] + acc[:, 1:]  # band i: offsets r0 + i and r0 + i + 1
     i = np.arange(_SIDE[1], band.shape[1] - _SIDE[1])
     side = sum(band[:, i - s] + band[:, i + s] for s in _SIDE) / (2.0 * len(_SIDE))
@@ -90,11 +106,11 @@ def straight_edges(x: np.ndarray, y: np.ndarray, axis_deg: float, range_deg: flo
         p = np.where(on_side[None, :], prom, -np.inf).max(axis=1)
         j = int(np.argmax(p))
         # a 2-pixel band holds a line over a few neighbouring directions, nearly as well: the middle of the run
-        # of directions within PLATEAU of the best (the best alone lands on either end of it)
+        # of directions within _PLATEAU of the best (the best alone lands on either end of it)
         lo_j, hi_j = j, j
-        while lo_j > 0 and p[lo_j - 1] >= PLATEAU * p[j]:
+        while lo_j > 0 and p[lo_j - 1] >= _PLATEAU * p[j]:
             lo_j -= 1
-        while hi_j + 1 < len(p) and p[hi_j + 1] >= PLATEAU * p[j]:
+        while hi_j + 1 < len(p) and p[hi_j + 1] >= _PLATEAU * p[j]:
             hi_j += 1
         out_d[k], out_p[k] = 0.5 * (deg[lo_j] + deg[hi_j]), max(float(p[j]), 0.0) / length
     return out_d, out_p

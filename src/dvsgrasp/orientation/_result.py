@@ -94,7 +94,8 @@ class OrientationResult:
         NaN for the methods without object selection.
     edges_deg : (float, float)
         ``combined`` with ``edges=True``: the directions of the straight edges left and right of the axis that set
-        it (their mean is ``angle_deg``); NaN where they did not (no prominent edge on both sides; otherwise).
+        it (``angle_deg`` is their circular mean: both lie within 10° of the axis, each wrapped); NaN where they did
+        not (no prominent edge on both sides; otherwise).
     """
 
     angle_deg: float
@@ -124,7 +125,7 @@ class OrientationResult:
 
     def to_dict(self, diagnostics: bool = False) -> dict[str, Any]:
         """JSON-ready summary: ``angle_deg`` (None for NaN), ``reliable``, ``method``, ``reason``, counts;
-        with ``diagnostics`` also the S curve, candidates, W_D and the edge check."""
+        with ``diagnostics`` also the S curve, candidates, W_D, the edge check and ``edges_deg`` where set."""
         a = self.angle_deg
         d: dict[str, Any] = {
             "angle_deg": None if not np.isfinite(a) else round(float(a), 3),

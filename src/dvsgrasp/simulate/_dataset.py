@@ -364,7 +364,7 @@ def build_benchmark(
         :data:`~dvsgrasp.simulate.MAX_APPROACH_GROWTH` times (a reach from 40 cm to 10 cm) or the recording has its
         events; the object may leave the view as it grows. The row gains ``time_to_contact_s``; a window's
         apparent growth is ``1 / (1 − t/τ)`` at its time t from the recording's start. Default: none (the slow
-        linear drift of ``approach_per_s``). Clean scenes only.
+        linear drift of ``approach_per_s``). With a ``scene`` the whole scene looms.
 
     Raises
     ------
