@@ -33,7 +33,8 @@ def _bin_label(i: int) -> str:
     return f"×{BINS[i]:g}–{BINS[i + 1]:.3g}"
 
 
-def measure(folder: Path, model_dir: Path | None = None, grasp_rule: str | None = None) -> dict:
+def measure(folder: Path, model_dir: Path | None = None, grasp_rule: str | None = None,
+            min_windows: int | None = None) -> dict:
     from dvsgrasp.chain import WindowChain
     from dvsgrasp.evaluate._decisions import held_out_rows
     from dvsgrasp.grasp import GRASPS, TABLE_I, UNSEEN_CLASSES, load_model
@@ -46,6 +47,9 @@ def measure(folder: Path, model_dir: Path | None = None, grasp_rule: str | None 
 
     model = load_model(model_dir)
     config = PipelineConfig() if grasp_rule is None else PipelineConfig(grasp_rule=grasp_rule)
+    if min_windows is not None:  # the fuser waits for this many windows (the sequential rule off: it would not wait)
+        config = replace(config, min_windows=min_windows, min_evidence=None,
+                         fuse_windows=max(config.fuse_windows, min_windows))
     rows = read_manifest(folder / "manifest.jsonl")
     if not rows or "time_to_contact_s" not in rows[0]:
         raise SystemExit(f"{folder}: not an approach build (dvsgrasp synth DIR --approach LO HI)")
@@ -165,10 +169,14 @@ def main() -> int:
     ap.add_argument("--model", type=Path, default=None, help="model directory (default: the shipped model)")
     ap.add_argument("--grasp-rule", default=None, help="the windows' and the pipeline's grasp rule (default: the "
                     "pipeline's, PipelineConfig().grasp_rule)")
+    ap.add_argument("--min-windows", type=int, default=None, help="the fuser waits for this many windows, the "
+                    "sequential rule off (default: the pipeline's defaults)")
     ap.add_argument("--json", type=Path, default=None)
     ap.add_argument("--figure", type=Path, default=None, help="write the figure here (PNG)")
     args = ap.parse_args()
-    res = measure(args.dataset_dir, args.model, args.grasp_rule)
+    if args.min_windows is not None and args.min_windows < 1:
+        ap.error("--min-windows must be >= 1")
+    res = measure(args.dataset_dir, args.model, args.grasp_rule, args.min_windows)
     print(table(res))
     if args.json:
         args.json.write_text(json.dumps(res, indent=1))
