@@ -177,3 +177,23 @@ def test_the_default_turns_with_real_windows_turned_in_software(real_dir):
                 out.append(angle_error(t.angle_deg, r.angle_deg + phi) <= 10.0)
     assert np.mean(moved["principal"]) >= 0.9 and np.mean(moved["principal"]) > np.mean(moved["sensor"]) + 0.03, (
         np.mean(moved["principal"]), np.mean(moved["sensor"]))
+
+
+def test_orient_takes_the_edge_step_and_refuses_it_for_other_methods(tmp_path, capsys):
+    import json
+
+    from dvsgrasp import Recording, write_events
+    from dvsgrasp.cli import main
+
+    ev = np.concatenate([shape_events("tilted_phone", 20.0, seed=s) for s in range(3)])
+    ev["t"] = np.arange(len(ev))
+    path = tmp_path / "phone.aedat"
+    write_events(path, Recording(ev, 128, 128))
+    outs = {}
+    for extra in ([], ["--edges"]):
+        assert main(["orient", str(path), "--json", "--diagnostics", "--noise-filter", "0", *extra]) == 0
+        outs[bool(extra)] = [json.loads(s) for s in capsys.readouterr().out.splitlines()]
+    assert all("edges_deg" in d and abs(d["angle_deg"] - 20.0) <= 2.0 for d in outs[True])
+    assert all("edges_deg" not in d and abs(d["angle_deg"] - 20.0) > 2.0 for d in outs[False])
+    assert main(["orient", str(path), "--method", "pca", "--edges"]) == 1
+    assert "--edges is a step of --method combined" in capsys.readouterr().err

@@ -39,6 +39,9 @@ def register(sub: Any) -> None:
              "tenth of a slower window's span, at most 100 ms; 0 = off)",
     )
     p.add_argument("--no-refine", action="store_true", help="report the 5° grid axis, no sub-grid refinement")
+    p.add_argument("--edges", action="store_true",
+                   help="with --method combined: the object's straight edges on both sides of the axis set it last "
+                        "(a box turned in depth; an option, not the default: docs/orientation.md, 'Straight edges')")
     p.add_argument("--diagnostics", action="store_true", help="with --json: add S(θ), candidates, W_D, edge check")
     p.add_argument("--partial", action="store_true", help="also the last, shorter window")
     p.add_argument("--format", help="force the input format instead of detecting it")
@@ -71,8 +74,10 @@ def cmd_orient(args: argparse.Namespace) -> int:
         raise DvsGraspError(f"--window must be >= 1, got {args.window}")
     if args.duration is not None and args.duration < 1:
         raise DvsGraspError(f"--duration must be >= 1 µs, got {args.duration}")
+    if args.edges and args.method != "combined":
+        raise DvsGraspError(f"--edges is a step of --method combined, not of {args.method}")
     opts = dict(n_events=args.window, method=args.method, noise_dt_us=args.noise_filter, refine=not args.no_refine,
-                partial=args.partial, format=args.format, duration_us=args.duration, layout=layout_kwargs(args))
+                edges=args.edges, partial=args.partial, format=args.format, duration_us=args.duration, layout=layout_kwargs(args))
     if args.workers > 1 or args.scheduler != "processes":  # one task per file, printed in file order
         for path, windows in orient_files(args.files, args.scheduler, args.workers, **opts):
             for i, w in enumerate(windows):

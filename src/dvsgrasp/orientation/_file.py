@@ -18,11 +18,12 @@ def orient_file(
     format: str | None = None,
     duration_us: int | None = None,
     layout: dict[str, Any] | None = None,
+    edges: bool = False,
 ) -> Iterator[tuple[Any, Any]]:
     """``(window Recording, OrientationResult)`` for every window of a file, the noise filter's memory
     spanning windows (as in the pipeline). Windows of ``n_events`` events, or of ``duration_us`` µs when given
     (empty time windows are skipped; ``meta["window"]`` keeps each window's index). ``layout``: the read options
-    of a bare ``.npy`` array."""
+    of a bare ``.npy`` array. ``edges``: ``combined``'s straight-edge step (:func:`estimate_orientation`)."""
     from ..io import iter_windows
     from ..windows import DEFAULT_BA_SPAN_SHARE, BackgroundActivityFilter
     from . import DEFAULT_METHOD, estimate_orientation
@@ -45,7 +46,7 @@ def orient_file(
             # a time window's span is its duration, not a sign of a slow hand: a fixed support time there
             ba = BackgroundActivityFilter(rec.sensor_size, noise_dt_us, span_share=None if duration_us else DEFAULT_BA_SPAN_SHARE)
         yield rec, estimate_orientation(rec, method=method or DEFAULT_METHOD, noise_filter=ba if ba is not None else None,
-                                        refine=refine)
+                                        refine=refine, **({"edges": True} if edges else {}))
 
 
 def orient_windows(path: str, **kwargs: Any) -> Iterator[tuple[int, int, int, int, Any]]:
