@@ -84,8 +84,8 @@ def straight_edges(x: np.ndarray, y: np.ndarray, axis_deg: float, range_deg: flo
         return np.full(2, float(axis_deg)), np.zeros(2)
     a = math.radians(axis_deg)
     along = -math.sin(a) * pts[0] + math.cos(a) * pts[1]
-    lo, hi = np.percentile(along, (2.0, 98.0))
-    length = max(float(hi - lo), 1.0)
+    first, last = np.percentile(along, (2.0, 98.0))
+    length = max(float(last - first), 1.0)  # the object's length along the axis
     deg = axis_deg + np.arange(-range_deg, range_deg + 0.5 * step_deg, step_deg)
     t = np.radians(deg)
     rho = np.floor(np.cos(t)[:, None] * pts[0] + np.sin(t)[:, None] * pts[1]).astype(np.int64)  # across each line
