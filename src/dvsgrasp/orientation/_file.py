@@ -46,7 +46,7 @@ def orient_file(
             # a time window's span is its duration, not a sign of a slow hand: a fixed support time there
             ba = BackgroundActivityFilter(rec.sensor_size, noise_dt_us, span_share=None if duration_us else DEFAULT_BA_SPAN_SHARE)
         yield rec, estimate_orientation(rec, method=method or DEFAULT_METHOD, noise_filter=ba if ba is not None else None,
-                                        refine=refine, **({"edges": True} if edges else {}))
+                                        refine=refine, edges=edges)
 
 
 def orient_windows(path: str, **kwargs: Any) -> Iterator[tuple[int, int, int, int, Any]]:
