@@ -4,6 +4,11 @@
 the same answers, slower (docs/pipeline.md, "Speed").
 """
 
+import os
+
 from setuptools import Extension, setup
 
-setup(ext_modules=[Extension("dvsgrasp._caccel", ["src/dvsgrasp/_caccel.c"], optional=True)])
+# no fused multiply-add: the compiled loops round each product as numpy does, so that they give the same floats
+_ARGS = [] if os.name == "nt" else ["-ffp-contract=off"]
+
+setup(ext_modules=[Extension("dvsgrasp._caccel", ["src/dvsgrasp/_caccel.c"], extra_compile_args=_ARGS, optional=True)])

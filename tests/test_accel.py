@@ -74,6 +74,14 @@ def test_the_compiled_distance_transform_is_scipys_squared():
         _accel._compiled.label8(np.ones(12, dtype=np.uint8), 2**62 + 3, 4, np.empty(12, dtype=np.int32))
     with pytest.raises(ValueError):
         _accel._compiled.sqdist(np.ones(12, dtype=np.uint8), 2**62 + 3, 4, np.empty(12, dtype=np.int32))
+    ev = np.zeros(3, dtype=[("t", "<i8"), ("x", "<i2"), ("y", "<i2"), ("p", "i1")])
+    with pytest.raises(ValueError):  # a field beyond the record
+        _accel._compiled.grasp_frame(ev, 13, 12, 10, 1.0, 0.0, 0.98, False, 128.0, 4, np.empty(16, np.float32))
+    with pytest.raises(ValueError):  # a frame buffer that does not fit the size
+        _accel._compiled.grasp_frame(ev, 13, 8, 10, 1.0, 0.0, 0.98, False, 128.0, 4, np.empty(15, np.float32))
+    with pytest.raises(ValueError):  # an inside mask that does not fit the events
+        _accel._compiled.turned_roi(ev, 13, 8, 10, 0.5, 0.5, 1.0, 0.0, 0.98, 4, True, np.empty(16, np.float32),
+                                    np.empty(2, dtype=bool))
 
 
 def test_the_window_chain_gives_the_same_results_on_both(pen_recording_path):
@@ -160,3 +168,58 @@ def test_the_compiled_components_and_distances_equal_scipys_on_any_mask(h, w, de
     _assert_labels_as_scipys(m)
     if m.any():
         _assert_distances_as_scipys(m)
+
+
+def _windows_to_compare(seed: int, n: int, kind: int):
+    """Event windows of every shape the grasp input and the turned ROI meet: spread, a line, a dot, a column."""
+    from dvsgrasp.events import make_events
+
+    rng = np.random.default_rng(seed)
+    if kind == 0:
+        x, y = rng.integers(0, 128, n), rng.integers(0, 128, n)
+    elif kind == 1:
+        s, a = rng.uniform(-60, 60, n), rng.uniform(0, np.pi)
+        x = np.clip(np.rint(64 + s * np.cos(a) + rng.normal(0, 2, n)), 0, 127)
+        y = np.clip(np.rint(64 + s * np.sin(a) + rng.normal(0, 2, n)), 0, 127)
+    elif kind == 2:
+        x, y = rng.integers(60, 63, n), rng.integers(10, 12, n)
+    else:
+        x, y = np.full(n, 5), rng.integers(0, 128, n)
+    return make_events(np.arange(n), x.astype(int), y.astype(int), rng.integers(0, 2, n))
+
+
+@_PROPERTY
+@given(st.integers(0, 2**32 - 1), st.integers(1, 3000), st.integers(0, 3), st.floats(-90.0, 90.0),
+       st.sampled_from([64, 17, 2]), st.sampled_from(["sensor", "roi"]), st.sampled_from([0.98, 0.5, 1.0]))
+def test_the_compiled_grasp_input_equals_numpys(seed, n, kind, angle, size, scale, fraction):
+    from dvsgrasp.grasp import grasp_input
+
+    w = _windows_to_compare(seed, n, kind)
+    out = []
+    for on in (True, False):
+        before = _accel.use(on)
+        try:
+            out.append(grasp_input(w, angle, size=size, scale=scale, roi_fraction=fraction))
+        finally:
+            _accel.use(before)
+    assert np.array_equal(out[0], out[1])
+
+
+@_PROPERTY
+@given(st.integers(0, 2**32 - 1), st.integers(1, 3000), st.integers(0, 3), st.floats(-90.0, 90.0),
+       st.sampled_from([60, 12, 2]), st.booleans(), st.sampled_from([0.98, 0.5, 1.0]))
+def test_the_compiled_turned_roi_equals_numpys(seed, n, kind, angle, size, pad, fraction):
+    from dvsgrasp.roi import roi_frame
+
+    w = _windows_to_compare(seed, n, kind)
+    out = []
+    for on in (True, False):
+        before = _accel.use(on)
+        try:
+            out.append(roi_frame(w, size, fraction, pad_square=pad, frame_deg=angle if angle else 1.0))
+        finally:
+            _accel.use(before)
+    a, b = out
+    assert np.array_equal(a.image, b.image) and np.array_equal(a.inside, b.inside)
+    assert (a.box, a.box_uv, a.origin, a.scale, a.scale_y, a.centroid) == (b.box, b.box_uv, b.origin, b.scale,
+                                                                           b.scale_y, b.centroid)

@@ -8,6 +8,7 @@
 #include <Python.h>
 #include <stdint.h>
 #include <string.h>
+#include <math.h>
 
 /* ba_filter(events, itemsize, off_t, off_x, off_y, support, w2, dt_us, keep)
  *
@@ -284,10 +285,424 @@ done:
     return result;
 }
 
+/* The k-th smallest of a[0..n) (0 <= k < n), the array partially reordered so that a[i] <= a[k] for i < k and
+ * a[i] >= a[k] for i > k: what numpy.partition(a, k)[k] gives (the values, not the order). No NaN comes here. */
+static double select_kth(double *a, Py_ssize_t n, Py_ssize_t k) {
+    Py_ssize_t lo = 0, hi = n - 1;
+    while (hi > lo) {
+        /* median of three as the pivot, then Hoare's partition */
+        Py_ssize_t mid = lo + (hi - lo) / 2;
+        double p0 = a[lo], p1 = a[mid], p2 = a[hi];
+        double pivot = p0 < p1 ? (p1 < p2 ? p1 : (p0 < p2 ? p2 : p0)) : (p0 < p2 ? p0 : (p1 < p2 ? p2 : p1));
+        Py_ssize_t i = lo, j = hi;
+        while (i <= j) {
+            while (a[i] < pivot) i++;
+            while (a[j] > pivot) j--;
+            if (i <= j) {
+                double tmp = a[i];
+                a[i] = a[j];
+                a[j] = tmp;
+                i++;
+                j--;
+            }
+        }
+        if (k <= j) hi = j;
+        else if (k >= i) lo = i;
+        else break; /* a[j+1 .. i-1] all equal the pivot: k is among them */
+    }
+    return a[k];
+}
+
+/* Sift the root of the min-heap h[0..k) down into place. */
+static void sift_down(double *h, Py_ssize_t k) {
+    Py_ssize_t i = 0;
+    double v = h[0];
+    for (;;) {
+        Py_ssize_t c = 2 * i + 1;
+        if (c >= k) break;
+        if (c + 1 < k && h[c + 1] < h[c]) c++;
+        if (!(h[c] < v)) break;
+        h[i] = h[c];
+        i = c;
+    }
+    h[i] = v;
+}
+
+/* The order statistics i and i + 1 (i + 1 capped at n - 1) of a[0..n), 0 <= i < n, reordering a. Near the top
+ * (the 98 and 99 % quantiles here) a min-heap of the n - i largest values finds them in one pass, mostly one
+ * comparison per value; elsewhere quickselect. */
+#define HEAP_MAX 256
+static void order_pair(double *a, Py_ssize_t n, Py_ssize_t i, double *vi, double *vj) {
+    Py_ssize_t k = n - i; /* the heap's size: a[i] is the k-th largest */
+    if (k <= HEAP_MAX) {
+        double h[HEAP_MAX];
+        for (Py_ssize_t j = 0; j < k; j++) h[j] = a[j];
+        for (Py_ssize_t j = k / 2; j-- > 0;) { /* heapify: sift each inner node down */
+            Py_ssize_t p = j;
+            double v = h[p];
+            for (;;) {
+                Py_ssize_t c = 2 * p + 1;
+                if (c >= k) break;
+                if (c + 1 < k && h[c + 1] < h[c]) c++;
+                if (!(h[c] < v)) break;
+                h[p] = h[c];
+                p = c;
+            }
+            h[p] = v;
+        }
+        for (Py_ssize_t j = k; j < n; j++)
+            if (a[j] > h[0]) {
+                h[0] = a[j];
+                sift_down(h, k);
+            }
+        *vi = h[0];
+        *vj = k == 1 ? h[0] : (k == 2 || h[1] < h[2] ? h[1] : h[2]);
+        return;
+    }
+    *vi = select_kth(a, n, i);
+    double m = i + 1 < n ? a[i + 1] : *vi;
+    for (Py_ssize_t j = i + 2; j < n; j++)
+        if (a[j] < m) m = a[j];
+    *vj = m;
+}
+
+/* dvsgrasp.grasp._input._quantile: numpy's linear quantile q of a[0..n) (n >= 1), reordering a. */
+static double linear_quantile(double *a, Py_ssize_t n, double q) {
+    double pos = (double)(n - 1) * q;
+    Py_ssize_t i = (Py_ssize_t)pos;
+    double vi, vj;
+    order_pair(a, n, i, &vi, &vj);
+    return vi + (pos - (double)i) * (vj - vi);
+}
+
+/* floor(v) for |v| < 2**52, without a call into libm where the build targets plain x86-64 (no SSE4.1 round):
+ * the same value, but -0.0 comes out as 0.0, which no caller here tells apart. */
+static inline double floor_(double v) {
+    double t = (double)(int64_t)v;
+    return t > v ? t - 1.0 : t;
+}
+
+/* Check a record buffer's layout (x and y int16 at off_x / off_y); the number of records, or -1 with an error. */
+static Py_ssize_t records(const Py_buffer *ev, Py_ssize_t itemsize, Py_ssize_t off_x, Py_ssize_t off_y,
+                          const char *what) {
+    if (itemsize < 2 || off_x < 0 || off_y < 0 || off_x > itemsize - 2 || off_y > itemsize - 2) {
+        PyErr_Format(PyExc_ValueError, "%s: inconsistent buffer layout", what);
+        return -1;
+    }
+    return ev->len / itemsize;
+}
+
+static int16_t field16(const char *rec, Py_ssize_t off) {
+    int16_t v;
+    memcpy(&v, rec + off, 2);
+    return v;
+}
+
+/* grasp_frame(events, itemsize, off_x, off_y, c, s, fraction, roi_scale, sensor_side, size, out)
+ *
+ * dvsgrasp.grasp.grasp_input's steps 1-5 for a non-empty window, in its order of operations (so the same floats):
+ * the events turned by the angle whose cosine and sine are c and s about their mean, the per-side quantile box
+ * (fraction) with half a pixel of margin, the square (the box's longer side with roi_scale, else sensor_side),
+ * bilinear splatting into `size` x `size` cells, scaled so that the 0.99 quantile of the occupied cells is 1 and
+ * clipped there. `out` is the writable float32 frame (size * size), overwritten. */
+static PyObject *grasp_frame(PyObject *self, PyObject *args) {
+    (void)self;
+    Py_buffer ev, out;
+    Py_ssize_t itemsize, off_x, off_y, size;
+    double c, s, fraction, sensor_side;
+    int roi_scale;
+    if (!PyArg_ParseTuple(args, "y*nnndddpdnw*", &ev, &itemsize, &off_x, &off_y, &c, &s, &fraction, &roi_scale,
+                          &sensor_side, &size, &out))
+        return NULL;
+    PyObject *result = NULL;
+    double *xr = NULL, *yr = NULL, *tmp = NULL, *acc = NULL;
+    Py_ssize_t n = records(&ev, itemsize, off_x, off_y, "grasp_frame");
+    if (n < 0) goto done;
+    if (n == 0 || size < 2 || size > 4096 || out.len != size * size * (Py_ssize_t)sizeof(float)) {
+        PyErr_SetString(PyExc_ValueError, "grasp_frame: inconsistent buffer sizes");
+        goto done;
+    }
+    {
+        const Py_ssize_t stride = size + 2, cells = stride * stride;
+        xr = (double *)PyMem_Malloc(sizeof(double) * (size_t)n);
+        yr = (double *)PyMem_Malloc(sizeof(double) * (size_t)n);
+        tmp = (double *)PyMem_Malloc(sizeof(double) * (size_t)(n > size * size ? n : size * size));
+        acc = (double *)PyMem_Calloc((size_t)cells, sizeof(double));
+        if (!xr || !yr || !tmp || !acc) {
+            PyErr_NoMemory();
+            goto done;
+        }
+        const char *rec = (const char *)ev.buf;
+        double sx = 0.0, sy = 0.0; /* integer sums: exact, as numpy's pairwise ones */
+        for (Py_ssize_t i = 0; i < n; i++) {
+            sx += field16(rec + i * itemsize, off_x);
+            sy += field16(rec + i * itemsize, off_y);
+        }
+        const double mx = sx / (double)n, my = sy / (double)n;
+        for (Py_ssize_t i = 0; i < n; i++) {
+            double dx = (double)field16(rec + i * itemsize, off_x) - mx;
+            double dy = (double)field16(rec + i * itemsize, off_y) - my;
+            xr[i] = dx * c + dy * s;
+            yr[i] = -dx * s + dy * c;
+        }
+        double bounds[4]; /* x0, x1, y0, y1: _side_bounds */
+        for (int axis = 0; axis < 2; axis++) {
+            const double *d = axis ? yr : xr;
+            for (int side = 0; side < 2; side++) {
+                Py_ssize_t m = 0;
+                /* branch-free: each value is written, and kept (m advances) only on its side */
+                if (side == 0)
+                    for (Py_ssize_t i = 0; i < n; i++) {
+                        tmp[m] = -d[i];
+                        m += d[i] < 0;
+                    }
+                else
+                    for (Py_ssize_t i = 0; i < n; i++) {
+                        tmp[m] = d[i];
+                        m += d[i] > 0;
+                    }
+                double q = m ? linear_quantile(tmp, m, fraction) : 0.0;
+                bounds[2 * axis + side] = side == 0 ? (m ? -q : 0.0) : q;
+            }
+        }
+        const double x0 = bounds[0] - 0.5, x1 = bounds[1] + 0.5, y0 = bounds[2] - 0.5, y1 = bounds[3] + 0.5;
+        double side = sensor_side;
+        if (roi_scale) side = (x1 - x0) > (y1 - y0) ? (x1 - x0) : (y1 - y0);
+        const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1), half = 0.5 * side;
+        Py_ssize_t m = 0; /* the kept events, compacted into xr, yr in order */
+        for (Py_ssize_t i = 0; i < n; i++) {
+            double a = xr[i], b = yr[i];
+            if (!(a >= x0 && a <= x1 && b >= y0 && b <= y1)) continue;
+            if (!roi_scale && !(fabs(a - cx) < half && fabs(b - cy) < half)) continue;
+            xr[m] = a;
+            yr[m] = b;
+            m++;
+        }
+        const double su = cx - 0.5 * side, sv = cy - 0.5 * side, dsize = (double)size;
+        /* the cells and weights once per event (in place of xr, yr and tmp), then four passes, one per corner
+         * weight, in the order numpy's bincount adds them */
+        Py_ssize_t *base = (Py_ssize_t *)PyMem_Malloc(sizeof(Py_ssize_t) * (size_t)(m ? m : 1));
+        if (!base) {
+            PyErr_NoMemory();
+            goto done;
+        }
+        for (Py_ssize_t i = 0; i < m; i++) {
+            double u = (xr[i] - su) / side * dsize - 0.5;
+            double v = (yr[i] - sv) / side * dsize - 0.5;
+            double u0 = floor_(u), v0 = floor_(v);
+            xr[i] = u - u0;
+            yr[i] = v - v0;
+            base[i] = ((Py_ssize_t)v0 + 1) * stride + ((Py_ssize_t)u0 + 1);
+        }
+        for (int corner = 0; corner < 4; corner++) {
+            const int cu = corner & 1, cv = corner >> 1;
+            const Py_ssize_t shift = cv * stride + cu;
+            for (Py_ssize_t i = 0; i < m; i++) {
+                Py_ssize_t idx = base[i] + shift;
+                if (idx < 0 || idx >= cells) continue; /* bincount's cells beyond the frame are cut off */
+                const double fu = xr[i], fv = yr[i];
+                acc[idx] += (cu ? fu : 1 - fu) * (cv ? fv : 1 - fv);
+            }
+        }
+        PyMem_Free(base);
+        float *F = (float *)out.buf;
+        Py_ssize_t k = 0;
+        for (Py_ssize_t r = 0; r < size; r++)
+            for (Py_ssize_t q = 0; q < size; q++) {
+                double a = acc[(r + 1) * stride + q + 1];
+                if (a > 0) tmp[k++] = a;
+            }
+        if (k == 0) {
+            memset(F, 0, sizeof(float) * (size_t)(size * size));
+        } else {
+            double scale = linear_quantile(tmp, k, 0.99);
+            for (Py_ssize_t r = 0; r < size; r++)
+                for (Py_ssize_t q = 0; q < size; q++) {
+                    double a = acc[(r + 1) * stride + q + 1] / scale;
+                    F[r * size + q] = (float)(a < 1.0 ? a : 1.0);
+                }
+        }
+        Py_INCREF(Py_None);
+        result = Py_None;
+    }
+done:
+    PyMem_Free(xr);
+    PyMem_Free(yr);
+    PyMem_Free(tmp);
+    PyMem_Free(acc);
+    PyBuffer_Release(&ev);
+    PyBuffer_Release(&out);
+    return result;
+}
+
+/* One side of the turned box (dvsgrasp.roi._side_edge): the ceil(fraction * m)-th smallest of d[0..m), 0 for m = 0. */
+static double side_edge(double *d, Py_ssize_t m, double fraction) {
+    if (m == 0) return 0.0;
+    Py_ssize_t k = (Py_ssize_t)ceil(fraction * (double)m - 1e-9);
+    if (k < 1) k = 1;
+    double v, unused;
+    order_pair(d, m, k - 1, &v, &unused);
+    return v;
+}
+
+/* turned_roi(events, itemsize, off_x, off_y, cx, cy, c, s, fraction, size, pad_square, image, inside)
+ *     -> (left, right, low, high)
+ *
+ * dvsgrasp.roi._turned_frame's per-event and per-pixel steps, in its order of operations: the pixel centres
+ * turned by the frame's angle (cosine c, sine s) about the centroid (cx, cy), the four side edges, the events
+ * inside the box (`inside`, one byte each) and the occupancy frame (`image`, float32 size * size, overwritten).
+ * The caller derives the box's other numbers from the four edges, as _turned_frame does. */
+static PyObject *turned_roi(PyObject *self, PyObject *args) {
+    (void)self;
+    Py_buffer ev, img, ins;
+    Py_ssize_t itemsize, off_x, off_y, size;
+    double cx, cy, c, s, fraction;
+    int pad_square;
+    if (!PyArg_ParseTuple(args, "y*nnndddddnpw*w*", &ev, &itemsize, &off_x, &off_y, &cx, &cy, &c, &s, &fraction,
+                          &size, &pad_square, &img, &ins))
+        return NULL;
+    PyObject *result = NULL;
+    double *du = NULL, *dv = NULL, *tmp = NULL;
+    Py_ssize_t *cols = NULL, *rows = NULL;
+    unsigned char *local = NULL;
+    Py_ssize_t n = records(&ev, itemsize, off_x, off_y, "turned_roi");
+    if (n < 0) goto done;
+    if (n == 0 || size < 2 || size > 4096 || img.len != size * size * (Py_ssize_t)sizeof(float) || ins.len != n) {
+        PyErr_SetString(PyExc_ValueError, "turned_roi: inconsistent buffer sizes");
+        goto done;
+    }
+    {
+        du = (double *)PyMem_Malloc(sizeof(double) * (size_t)n);
+        dv = (double *)PyMem_Malloc(sizeof(double) * (size_t)n);
+        tmp = (double *)PyMem_Malloc(sizeof(double) * (size_t)(n > 5 * size ? n : 5 * size));
+        if (!du || !dv || !tmp) {
+            PyErr_NoMemory();
+            goto done;
+        }
+        const char *rec = (const char *)ev.buf;
+        const double ox_ = 0.5 - cx, oy_ = 0.5 - cy;
+        for (Py_ssize_t i = 0; i < n; i++) {
+            double dx = (double)field16(rec + i * itemsize, off_x) + ox_;
+            double dy = (double)field16(rec + i * itemsize, off_y) + oy_;
+            du[i] = c * dx + s * dy;
+            dv[i] = c * dy - s * dx;
+        }
+        double e[4]; /* left, right, low, high */
+        for (int j = 0; j < 4; j++) {
+            const double *d = j < 2 ? du : dv;
+            Py_ssize_t m = 0;
+            if (j % 2 == 0) /* branch-free, as in grasp_frame */
+                for (Py_ssize_t i = 0; i < n; i++) {
+                    tmp[m] = -d[i];
+                    m += d[i] <= 0;
+                }
+            else
+                for (Py_ssize_t i = 0; i < n; i++) {
+                    tmp[m] = d[i];
+                    m += d[i] >= 0;
+                }
+            e[j] = side_edge(tmp, m, fraction);
+        }
+        const double left = e[0], right = e[1], low = e[2], high = e[3], eps = 1e-9;
+        unsigned char *in = (unsigned char *)ins.buf;
+        for (Py_ssize_t i = 0; i < n; i++)
+            in[i] = (unsigned char)(du[i] >= -left - eps && du[i] <= right + eps && dv[i] >= -low - eps &&
+                                    dv[i] <= high + eps);
+        const double bw = left + right + 1.0, bh = low + high + 1.0;
+        double side_x = bw, side_y = bh;
+        if (pad_square) side_x = side_y = bh > bw ? bh : bw;
+        const double ou = (right - left) / 2.0 - side_x / 2.0, ov = (high - low) / 2.0 - side_y / 2.0;
+        const double sx = (double)size / side_x, sy = (double)size / side_y;
+        float *F = (float *)img.buf;
+        memset(F, 0, sizeof(float) * (size_t)(size * size));
+        if (sx >= 1.0 && sy >= 1.0) {
+            /* every frame pixel takes the sensor pixel under its centre: an event's pixel among the inside ones */
+            const Py_ssize_t nn = size * size;
+            cols = (Py_ssize_t *)PyMem_Malloc(sizeof(Py_ssize_t) * (size_t)nn);
+            rows = (Py_ssize_t *)PyMem_Malloc(sizeof(Py_ssize_t) * (size_t)nn);
+            if (!cols || !rows) {
+                PyErr_NoMemory();
+                goto done;
+            }
+            Py_ssize_t px0 = PY_SSIZE_T_MAX, py0 = PY_SSIZE_T_MAX, px1 = PY_SSIZE_T_MIN, py1 = PY_SSIZE_T_MIN;
+            /* the terms of numpy's outer sums, each rounded as numpy rounds it */
+            double *tu = tmp, *a_v = tmp + size, *b_u = tmp + 2 * size, *c_v = tmp + 3 * size, *d_u = tmp + 4 * size;
+            for (Py_ssize_t j = 0; j < size; j++) {
+                tu[j] = ou + ((double)j + 0.5) / sx;
+                const double tv = ov + ((double)j + 0.5) / sy;
+                a_v[j] = -s * tv;
+                c_v[j] = c * tv;
+            }
+            for (Py_ssize_t j = 0; j < size; j++) {
+                b_u[j] = c * tu[j];
+                d_u[j] = s * tu[j];
+            }
+            for (Py_ssize_t v = 0; v < size; v++) {
+                for (Py_ssize_t u = 0; u < size; u++) {
+                    Py_ssize_t q = (Py_ssize_t)floor_((a_v[v] + b_u[u]) + cx);
+                    Py_ssize_t r = (Py_ssize_t)floor_((c_v[v] + d_u[u]) + cy);
+                    cols[v * size + u] = q;
+                    rows[v * size + u] = r;
+                    if (q < px0) px0 = q;
+                    if (q > px1) px1 = q;
+                    if (r < py0) py0 = r;
+                    if (r > py1) py1 = r;
+                }
+            }
+            for (Py_ssize_t i = 0; i < n; i++) {
+                if (!in[i]) continue;
+                Py_ssize_t x = field16(rec + i * itemsize, off_x), y = field16(rec + i * itemsize, off_y);
+                if (x < px0) px0 = x;
+                if (x > px1) px1 = x;
+                if (y < py0) py0 = y;
+                if (y > py1) py1 = y;
+            }
+            const Py_ssize_t lw = px1 - px0 + 1, lh = py1 - py0 + 1;
+            if (lw <= 0 || lh <= 0 || lw > 1 << 20 || lh > 1 << 20 || lw * lh > 1 << 26) {
+                PyErr_SetString(PyExc_ValueError, "turned_roi: the frame spans too many sensor pixels");
+                goto done;
+            }
+            local = (unsigned char *)PyMem_Calloc((size_t)(lw * lh), 1);
+            if (!local) {
+                PyErr_NoMemory();
+                goto done;
+            }
+            for (Py_ssize_t i = 0; i < n; i++)
+                if (in[i])
+                    local[(field16(rec + i * itemsize, off_y) - py0) * lw + field16(rec + i * itemsize, off_x) - px0] = 1;
+            for (Py_ssize_t p = 0; p < nn; p++)
+                if (local[(rows[p] - py0) * lw + cols[p] - px0]) F[p] = 1.0f;
+        }
+        /* every event lands in the frame pixel containing its pixel centre */
+        for (Py_ssize_t i = 0; i < n; i++) {
+            if (!in[i]) continue;
+            int64_t u = (int64_t)((du[i] - ou) * sx), v = (int64_t)((dv[i] - ov) * sy);
+            if (u > size - 1) u = size - 1;
+            if (v > size - 1) v = size - 1;
+            if (u < 0 || v < 0) continue; /* cannot happen: the box lies inside the frame */
+            F[v * size + u] = 1.0f;
+        }
+        result = Py_BuildValue("dddd", left, right, low, high);
+    }
+done:
+    PyMem_Free(du);
+    PyMem_Free(dv);
+    PyMem_Free(tmp);
+    PyMem_Free(cols);
+    PyMem_Free(rows);
+    PyMem_Free(local);
+    PyBuffer_Release(&ev);
+    PyBuffer_Release(&img);
+    PyBuffer_Release(&ins);
+    return result;
+}
+
 static PyMethodDef methods[] = {
     {"ba_filter", ba_filter, METH_VARARGS, "The background-activity filter's per-event loop (see the C source)."},
     {"label8", label8, METH_VARARGS, "8-connected components numbered as scipy.ndimage.label (see the C source)."},
     {"sqdist", sqdist, METH_VARARGS, "Exact squared Euclidean distance to the nearest nonzero pixel (the C source)."},
+    {"grasp_frame", grasp_frame, METH_VARARGS, "The grasp input's turn, box and bilinear splatting (see the C source)."},
+    {"turned_roi", turned_roi, METH_VARARGS, "The turned ROI frame's box and occupancy (see the C source)."},
     {NULL, NULL, 0, NULL},
 };
 

@@ -39,6 +39,7 @@ from typing import Any
 
 import numpy as np
 
+from . import _accel
 from .events import check_events
 
 __all__ = ["RoiFrame", "roi_frame", "roi_box", "DEFAULT_ROI_SIZE", "DEFAULT_ROI_FRACTION"]
@@ -263,31 +264,34 @@ def _side_edge(d: np.ndarray, fraction: float) -> float:
     return float(np.partition(d, k - 1)[k - 1])
 
 
-def _turned_frame(ev: np.ndarray, size: int, fraction: float, pad_square: bool, frame_deg: float) -> RoiFrame:
-    """:func:`roi_frame` with the box turned by ``frame_deg``: the same steps on the pixel centres turned by
-    ``-frame_deg`` about the centroid; the box edges fall half a pixel beyond the outermost kept centres, as
-    the paper's pixel box does."""
+def _turned_geometry(edges: tuple[float, float, float, float], size: int,
+                     pad_square: bool) -> tuple[float, float, float, float, float, float]:
+    """From the turned box's four side edges (left, right, low, high: distances from the centroid): its width and
+    height, the frame's corner (turned coordinates relative to the centroid) and the scales."""
+    left, right, low, high = edges
+    bw, bh = left + right + 1.0, low + high + 1.0
+    side_x, side_y = (max(bw, bh),) * 2 if pad_square else (bw, bh)
+    ou = (right - left) / 2.0 - side_x / 2.0
+    ov = (high - low) / 2.0 - side_y / 2.0
+    return bw, bh, ou, ov, size / side_x, size / side_y
+
+
+def _turned_pixels(ev: np.ndarray, centroid: tuple[float, float], c: float, s: float, fraction: float, size: int,
+                   pad_square: bool) -> tuple[tuple[float, float, float, float], np.ndarray, np.ndarray]:
+    """The turned box's side edges, which events lie inside it, and the occupancy frame (numpy's loops; the
+    compiled ``turned_roi`` gives the same)."""
     x, y = ev["x"], ev["y"]
-    n = len(ev)
-    cx = float(np.add.reduce(x, dtype=np.float64)) / n + 0.5
-    cy = float(np.add.reduce(y, dtype=np.float64)) / n + 0.5
-    t = np.radians(frame_deg)
-    c, s = float(np.cos(t)), float(np.sin(t))
+    cx, cy = centroid
     dx = x + (0.5 - cx)
     dy = y + (0.5 - cy)
     du = c * dx + s * dy  # the pixel centres turned by -frame_deg, relative to the centroid
     dv = c * dy - s * dx
-    left = _side_edge(-du[du <= 0], fraction)
-    right = _side_edge(du[du >= 0], fraction)
-    low = _side_edge(-dv[dv <= 0], fraction)
-    high = _side_edge(dv[dv >= 0], fraction)
+    edges = (_side_edge(-du[du <= 0], fraction), _side_edge(du[du >= 0], fraction),
+             _side_edge(-dv[dv <= 0], fraction), _side_edge(dv[dv >= 0], fraction))
+    left, right, low, high = edges
     eps = 1e-9  # the farthest kept centre itself is inside
     inside = (du >= -left - eps) & (du <= right + eps) & (dv >= -low - eps) & (dv <= high + eps)
-    bw, bh = left + right + 1.0, low + high + 1.0
-    side_x, side_y = (max(bw, bh),) * 2 if pad_square else (bw, bh)
-    ou = (right - left) / 2.0 - side_x / 2.0  # the frame's corner, turned coordinates relative to the centroid
-    ov = (high - low) / 2.0 - side_y / 2.0
-    sx, sy = size / side_x, size / side_y
+    _, _, ou, ov, sx, sy = _turned_geometry(edges, size, pad_square)
     xi, yi = x[inside], y[inside]
     # every event lands in the frame pixel containing its pixel centre (the down-sampling rule) ...
     u = np.minimum(((du[inside] - ou) * sx).astype(np.int64), size - 1)
@@ -308,6 +312,30 @@ def _turned_frame(ev: np.ndarray, size: int, fraction: float, pad_square: bool, 
     else:
         image = np.zeros((size, size), dtype=np.float32)
     image[v, u] = 1.0
+    return edges, inside, image
+
+
+def _turned_frame(ev: np.ndarray, size: int, fraction: float, pad_square: bool, frame_deg: float) -> RoiFrame:
+    """:func:`roi_frame` with the box turned by ``frame_deg``: the same steps on the pixel centres turned by
+    ``-frame_deg`` about the centroid; the box edges fall half a pixel beyond the outermost kept centres, as
+    the paper's pixel box does."""
+    n = len(ev)
+    cx = float(np.add.reduce(ev["x"], dtype=np.float64)) / n + 0.5
+    cy = float(np.add.reduce(ev["y"], dtype=np.float64)) / n + 0.5
+    t = np.radians(frame_deg)
+    c, s = float(np.cos(t)), float(np.sin(t))
+    fast = _accel.compiled()
+    if fast is not None:  # the per-event and per-pixel steps, compiled (dvsgrasp._accel): the same answer
+        e = np.ascontiguousarray(ev)
+        f = e.dtype.fields
+        image = np.empty((size, size), dtype=np.float32)
+        inside = np.empty(n, dtype=bool)
+        edges = fast.turned_roi(e, e.dtype.itemsize, f["x"][1], f["y"][1], cx, cy, c, s, float(fraction), int(size),
+                                bool(pad_square), image, inside)
+    else:
+        edges, inside, image = _turned_pixels(ev, (cx, cy), c, s, fraction, size, pad_square)
+    left, right, low, high = edges
+    bw, bh, ou, ov, sx, sy = _turned_geometry(edges, size, pad_square)
     # the box in frame coordinates, and the sensor pixels its corners span
     bu0, bv0 = (-left - 0.5 - ou) * sx, (-low - 0.5 - ov) * sy
     box_uv = (bu0, bv0, bu0 + bw * sx, bv0 + bh * sy)

@@ -29,6 +29,7 @@ from typing import Iterable
 
 import numpy as np
 
+from .. import _accel
 from ..events import check_events
 
 __all__ = ["grasp_input", "grasp_inputs", "INPUT_SIZE"]
@@ -111,14 +112,20 @@ def grasp_input(
     frame = np.zeros((size, size), dtype=np.float32)
     if len(events) == 0:
         return frame
-    x = events["x"].astype(np.float64)
-    y = events["y"].astype(np.float64)
     width, height = sensor_size
-
-    dx = x - x.mean()
-    dy = y - y.mean()
     th = np.deg2rad(float(angle_deg))
     c, s = np.cos(th), np.sin(th)
+    fast = _accel.compiled()
+    if fast is not None:  # steps 1-5 compiled (dvsgrasp._accel), in the order of operations below: the same frame
+        ev = np.ascontiguousarray(events)
+        f = ev.dtype.fields
+        fast.grasp_frame(ev, ev.dtype.itemsize, f["x"][1], f["y"][1], float(c), float(s), float(roi_fraction),
+                         scale == "roi", float(max(width, height)), int(size), frame)
+        return frame
+    x = events["x"].astype(np.float64)
+    y = events["y"].astype(np.float64)
+    dx = x - x.mean()
+    dy = y - y.mean()
     xr = dx * c + dy * s
     yr = -dx * s + dy * c
 
