@@ -223,3 +223,72 @@ def test_the_compiled_turned_roi_equals_numpys(seed, n, kind, angle, size, pad, 
     assert np.array_equal(a.image, b.image) and np.array_equal(a.inside, b.inside)
     assert (a.box, a.box_uv, a.origin, a.scale, a.scale_y, a.centroid) == (b.box, b.box_uv, b.origin, b.scale,
                                                                            b.scale_y, b.centroid)
+
+
+@_PROPERTY
+@given(st.integers(0, 2**32 - 1), st.integers(0, 3000), st.integers(0, 3), st.booleans())
+def test_the_compiled_event_pca_equals_numpys(seed, n, kind, masked):
+    from dvsgrasp.orientation._pca import event_pca, pca_axis
+
+    w = _windows_to_compare(seed, max(n, 1), kind)[:n]
+    mask = np.random.default_rng(seed).random(len(w)) < 0.7 if masked else None
+    out = []
+    for on in (True, False):
+        before = _accel.use(on)
+        try:
+            out.append(event_pca(w, mask))
+        finally:
+            _accel.use(before)
+    (a, ea, ma), (b, eb, mb) = out
+    assert np.array_equal([a, *ea, *ma], [b, *eb, *mb], equal_nan=True)
+    sel = w if mask is None else w[mask]
+    if len(sel) >= 2:  # the exact moments agree with the floating-point PCA to rounding
+        ref = pca_axis(sel["x"].astype(float), sel["y"].astype(float))
+        assert np.allclose([*eb, *mb], [*ref[1], *ref[2]], rtol=1e-9, atol=1e-9)
+        if eb[0] > eb[1] * (1 + 1e-6):  # a defined axis
+            assert abs((b - ref[0] + 90.0) % 180.0 - 90.0) < 1e-6
+
+
+@_PROPERTY
+@given(st.integers(0, 2**32 - 1), st.integers(0, 400), st.lists(st.integers(1, 150), min_size=1, max_size=4))
+def test_the_compiled_check_of_a_chunk_equals_numpys(seed, n, cuts):
+    from types import SimpleNamespace
+
+    from dvsgrasp.events import EVENT_DTYPE
+    from dvsgrasp.pipeline import Pipeline, StreamStats
+
+    rng = np.random.default_rng(seed)
+    ev = np.zeros(n, dtype=EVENT_DTYPE)
+    ev["t"] = np.sort(rng.integers(0, 1000, n)) + rng.integers(-30, 30, n) * (rng.random(n) < 0.1)
+    ev["x"], ev["y"] = rng.integers(-3, 40, n), rng.integers(-3, 34, n)
+    ev["p"] = rng.integers(-1, 3, n)
+    edges = np.unique(np.clip(np.cumsum(cuts), 0, n))
+    out = []
+    for on in (True, False):
+        before = _accel.use(on)
+        try:
+            # the check alone: a pipeline's state without its model
+            pipe = SimpleNamespace(sensor_size=(36, 30), _last_t=np.iinfo(np.int64).min, stats=StreamStats())
+            kept = [Pipeline._valid(pipe, c) for c in np.split(ev, edges)]
+            out.append((np.concatenate(kept), pipe._last_t, pipe.stats.dropped_invalid))
+        finally:
+            _accel.use(before)
+    assert np.array_equal(out[0][0], out[1][0]) and out[0][1:] == out[1][1:]
+
+
+@_PROPERTY
+@given(st.integers(1, 60), st.integers(1, 60), st.integers(0, 500), st.integers(0, 5), st.integers(0, 2**32 - 1))
+def test_the_compiled_dilated_fired_pixels_equal_numpys(w, h, n, grow, seed):
+    from dvsgrasp.events import make_events
+    from dvsgrasp.select import components
+
+    rng = np.random.default_rng(seed)
+    ev = make_events(np.arange(n), rng.integers(0, w, n), rng.integers(0, h, n), rng.integers(0, 2, n))
+    out = []
+    for on in (True, False):
+        before = _accel.use(on)
+        try:
+            out.append(components(ev, (w, h), grow))
+        finally:
+            _accel.use(before)
+    assert all(np.array_equal(a, b) for a, b in zip(*out))

@@ -22,7 +22,8 @@ except ImportError:  # no compiler at install time: numpy's loops
 if sys.byteorder != "little":  # the loops read EVENT_DTYPE's little-endian fields as native integers
     _compiled = None
 #: The compiled functions this version of the package calls: an older in-place build that lacks one is not used.
-FUNCTIONS = ("ba_filter", "label8", "sqdist", "grasp_frame", "turned_roi")
+FUNCTIONS = ("ba_filter", "label8", "sqdist", "grasp_frame", "turned_roi", "moments", "valid_events",
+             "fired_dilated")
 if _compiled is not None and not all(hasattr(_compiled, f) for f in FUNCTIONS):
     _compiled = None
 

@@ -697,12 +697,160 @@ done:
     return result;
 }
 
+/* moments(events, itemsize, off_x, off_y, mask) -> (n, sx, sy, sxx, syy, sxy)
+ *
+ * The exact integer moments of the events' pixel coordinates (x, y int16 at off_x / off_y): their count and the
+ * sums of x, y, x*x, y*y and x*y, over the events whose byte in `mask` is nonzero (an empty buffer: every event).
+ * Exact in int64 for up to 2**33 events, so the PCA built on them does not depend on the order of summation. */
+static PyObject *moments(PyObject *self, PyObject *args) {
+    (void)self;
+    Py_buffer ev, mk;
+    Py_ssize_t itemsize, off_x, off_y;
+    if (!PyArg_ParseTuple(args, "y*nnny*", &ev, &itemsize, &off_x, &off_y, &mk)) return NULL;
+    PyObject *result = NULL;
+    Py_ssize_t n = records(&ev, itemsize, off_x, off_y, "moments");
+    if (n < 0) goto done;
+    if (mk.len != 0 && mk.len != n) {
+        PyErr_SetString(PyExc_ValueError, "moments: the mask does not fit the events");
+        goto done;
+    }
+    {
+        const char *rec = (const char *)ev.buf;
+        const unsigned char *m = (const unsigned char *)mk.buf;
+        long long c = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+        for (Py_ssize_t i = 0; i < n; i++) {
+            if (mk.len && !m[i]) continue;
+            long long x = field16(rec + i * itemsize, off_x), y = field16(rec + i * itemsize, off_y);
+            c++;
+            sx += x;
+            sy += y;
+            sxx += x * x;
+            syy += y * y;
+            sxy += x * y;
+        }
+        result = Py_BuildValue("LLLLLL", c, sx, sy, sxx, syy, sxy);
+    }
+done:
+    PyBuffer_Release(&ev);
+    PyBuffer_Release(&mk);
+    return result;
+}
+
+/* valid_events(events, itemsize, off_t, off_x, off_y, off_p, w, h, last_t, ok) -> latest
+ *
+ * dvsgrasp.Pipeline's check of a chunk: an event is kept (its byte in `ok` set) when it lies on the w x h sensor,
+ * its polarity is 0 or 1 and it is not older than the latest kept-or-valid event before it (nor than last_t).
+ * Returns the latest time seen, the next chunk's last_t. */
+static PyObject *valid_events(PyObject *self, PyObject *args) {
+    (void)self;
+    Py_buffer ev, ok;
+    Py_ssize_t itemsize, off_t, off_x, off_y, off_p, w, h;
+    long long last;
+    if (!PyArg_ParseTuple(args, "y*nnnnnnnLw*", &ev, &itemsize, &off_t, &off_x, &off_y, &off_p, &w, &h, &last, &ok))
+        return NULL;
+    PyObject *result = NULL;
+    Py_ssize_t n = records(&ev, itemsize, off_x, off_y, "valid_events");
+    if (n < 0) goto done;
+    if (itemsize < 8 || off_t < 0 || off_t > itemsize - 8 || off_p < 0 || off_p > itemsize - 1 || ok.len != n) {
+        PyErr_SetString(PyExc_ValueError, "valid_events: inconsistent buffer layout");
+        goto done;
+    }
+    {
+        const char *rec = (const char *)ev.buf;
+        unsigned char *k = (unsigned char *)ok.buf;
+        int64_t latest = last;
+        for (Py_ssize_t i = 0; i < n; i++, rec += itemsize) {
+            int64_t t;
+            int8_t p;
+            memcpy(&t, rec + off_t, 8);
+            memcpy(&p, rec + off_p, 1);
+            const Py_ssize_t x = field16(rec, off_x), y = field16(rec, off_y);
+            const int good = x >= 0 && x < w && y >= 0 && y < h && (p == 0 || p == 1);
+            k[i] = (unsigned char)(good && t >= latest);
+            if (good && t > latest) latest = t;
+        }
+        result = PyLong_FromLongLong(latest);
+    }
+done:
+    PyBuffer_Release(&ev);
+    PyBuffer_Release(&ok);
+    return result;
+}
+
+/* fired_dilated(events, itemsize, off_x, off_y, w, h, r, out)
+ *
+ * dvsgrasp.select's mask: the pixels where an event fired (x, y already checked to lie on the w x h sensor),
+ * dilated by a (2r + 1) x (2r + 1) square (nothing beyond the border), into `out` (h * w bytes, C order). */
+static PyObject *fired_dilated(PyObject *self, PyObject *args) {
+    (void)self;
+    Py_buffer ev, out;
+    Py_ssize_t itemsize, off_x, off_y, w, h, r;
+    if (!PyArg_ParseTuple(args, "y*nnnnnnw*", &ev, &itemsize, &off_x, &off_y, &w, &h, &r, &out)) return NULL;
+    PyObject *result = NULL;
+    int32_t *run = NULL;
+    unsigned char *rows = NULL;
+    Py_ssize_t n = records(&ev, itemsize, off_x, off_y, "fired_dilated");
+    if (n < 0) goto done;
+    if (w < 1 || h < 1 || w > 32768 || h > 32768 || r < 0 || out.len != w * h) {
+        PyErr_SetString(PyExc_ValueError, "fired_dilated: inconsistent buffer sizes");
+        goto done;
+    }
+    {
+        unsigned char *M = (unsigned char *)out.buf;
+        rows = (unsigned char *)PyMem_Calloc((size_t)(w * h), 1);
+        run = (int32_t *)PyMem_Malloc(sizeof(int32_t) * (size_t)((w > h ? w : h) + 1));
+        if (!rows || !run) {
+            PyErr_NoMemory();
+            goto done;
+        }
+        memset(M, 0, (size_t)(w * h));
+        const char *rec = (const char *)ev.buf;
+        for (Py_ssize_t i = 0; i < n; i++) {
+            const Py_ssize_t x = field16(rec + i * itemsize, off_x), y = field16(rec + i * itemsize, off_y);
+            if (x < 0 || y < 0 || x >= w || y >= h) {
+                PyErr_SetString(PyExc_ValueError, "fired_dilated: an event lies outside the sensor");
+                goto done;
+            }
+            M[y * w + x] = 1;
+        }
+        /* along each column, then along each row: a pixel is set when the running count over its window is > 0 */
+        for (Py_ssize_t x = 0; x < w; x++) {
+            run[0] = 0;
+            for (Py_ssize_t y = 0; y < h; y++) run[y + 1] = run[y] + M[y * w + x];
+            for (Py_ssize_t y = 0; y < h; y++) {
+                Py_ssize_t a = y - r < 0 ? 0 : y - r, b = y + r + 1 > h ? h : y + r + 1;
+                rows[y * w + x] = run[b] > run[a];
+            }
+        }
+        for (Py_ssize_t y = 0; y < h; y++) {
+            const unsigned char *src = rows + y * w;
+            run[0] = 0;
+            for (Py_ssize_t x = 0; x < w; x++) run[x + 1] = run[x] + src[x];
+            for (Py_ssize_t x = 0; x < w; x++) {
+                Py_ssize_t a = x - r < 0 ? 0 : x - r, b = x + r + 1 > w ? w : x + r + 1;
+                M[y * w + x] = run[b] > run[a];
+            }
+        }
+        Py_INCREF(Py_None);
+        result = Py_None;
+    }
+done:
+    PyMem_Free(run);
+    PyMem_Free(rows);
+    PyBuffer_Release(&ev);
+    PyBuffer_Release(&out);
+    return result;
+}
+
 static PyMethodDef methods[] = {
     {"ba_filter", ba_filter, METH_VARARGS, "The background-activity filter's per-event loop (see the C source)."},
     {"label8", label8, METH_VARARGS, "8-connected components numbered as scipy.ndimage.label (see the C source)."},
     {"sqdist", sqdist, METH_VARARGS, "Exact squared Euclidean distance to the nearest nonzero pixel (the C source)."},
     {"grasp_frame", grasp_frame, METH_VARARGS, "The grasp input's turn, box and bilinear splatting (see the C source)."},
     {"turned_roi", turned_roi, METH_VARARGS, "The turned ROI frame's box and occupancy (see the C source)."},
+    {"moments", moments, METH_VARARGS, "Exact integer moments of event coordinates (see the C source)."},
+    {"valid_events", valid_events, METH_VARARGS, "The pipeline's check of a chunk of events (see the C source)."},
+    {"fired_dilated", fired_dilated, METH_VARARGS, "The selection's dilated mask of fired pixels (see the C source)."},
     {NULL, NULL, 0, NULL},
 };
 

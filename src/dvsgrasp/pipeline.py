@@ -25,6 +25,7 @@ from typing import Any, Callable, Iterable, Iterator, Sequence
 
 import numpy as np
 
+from . import _accel
 from .events import EVENT_DTYPE, Recording, check_events
 from .hand import HandController
 
@@ -420,20 +421,28 @@ class Pipeline:
     def _valid(self, events: np.ndarray) -> np.ndarray:
         """Drop (and count) events outside the sensor, with a bad polarity, or going back in time."""
         w, h = self.sensor_size
-        ok = (events["x"] >= 0) & (events["x"] < w) & (events["y"] >= 0) & (events["y"] < h)
-        ok &= (events["p"] == 0) | (events["p"] == 1)
-        t = events["t"]
-        # an event is on time when it is not older than every event accepted before it
-        running = np.maximum.accumulate(np.where(ok, t, np.iinfo(np.int64).min))
-        prev = np.concatenate(([self._last_t], np.maximum(running[:-1], self._last_t))) if len(t) else running
-        ok &= t >= prev
+        fast = _accel.compiled()
+        if fast is not None:  # the same test in one compiled pass (dvsgrasp._accel)
+            ev = np.ascontiguousarray(events)
+            f = ev.dtype.fields
+            ok = np.empty(len(ev), dtype=bool)
+            latest = fast.valid_events(ev, ev.dtype.itemsize, f["t"][1], f["x"][1], f["y"][1], f["p"][1], w, h,
+                                       self._last_t, ok)
+        else:
+            ok = (events["x"] >= 0) & (events["x"] < w) & (events["y"] >= 0) & (events["y"] < h)
+            ok &= (events["p"] == 0) | (events["p"] == 1)
+            t = events["t"]
+            # an event is on time when it is not older than every event accepted before it
+            running = np.maximum.accumulate(np.where(ok, t, np.iinfo(np.int64).min))
+            prev = np.concatenate(([self._last_t], np.maximum(running[:-1], self._last_t))) if len(t) else running
+            ok &= t >= prev
+            latest = max(self._last_t, int(t[ok][-1])) if ok.any() else self._last_t
         if ok.all():
             kept = events
         else:
             kept = events[ok]
             self.stats.dropped_invalid += int(len(events) - len(kept))
-        if len(kept):
-            self._last_t = max(self._last_t, int(kept["t"][-1]))
+        self._last_t = latest
         return kept
 
     def feed(self, events: np.ndarray | Recording) -> list[WindowDecision]:

@@ -126,10 +126,17 @@ def _components(events: np.ndarray, sensor_size: tuple[int, int], grow: int
     w, h = int(sensor_size[0]), int(sensor_size[1])
     x = events["x"].astype(np.intp)
     y = events["y"].astype(np.intp)
-    fired = np.zeros((h, w), dtype=bool)
-    fired[y, x] = True
-    if grow > 0:
-        fired = _dilate(fired, grow)
+    fast = _accel.compiled()
+    if fast is not None:  # the fired pixels and their dilation in one compiled pass (dvsgrasp._accel)
+        ev = np.ascontiguousarray(events)
+        f = ev.dtype.fields
+        fired = np.empty((h, w), dtype=bool)
+        fast.fired_dilated(ev, ev.dtype.itemsize, f["x"][1], f["y"][1], w, h, max(int(grow), 0), fired)
+    else:
+        fired = np.zeros((h, w), dtype=bool)
+        fired[y, x] = True
+        if grow > 0:
+            fired = _dilate(fired, grow)
     lab, boxes = _label(fired)
     per_event = lab[y, x]
     counts = np.bincount(per_event, minlength=len(boxes) + 1)
@@ -146,7 +153,8 @@ def _label(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     fast = _accel.compiled()
     if fast is not None:
         lab = np.empty((h, w), dtype=np.int32)
-        _, boxes = fast.label8(np.ascontiguousarray(mask, dtype=np.uint8), h, w, lab)
+        m = np.ascontiguousarray(mask)
+        _, boxes = fast.label8(m.view(np.uint8) if m.dtype == bool else m.astype(np.uint8), h, w, lab)
         return lab, np.frombuffer(boxes, dtype=np.int32).reshape(-1, 4)
     from scipy import ndimage  # 0.3 s to import in a new process: only where the compiled loops are missing
 

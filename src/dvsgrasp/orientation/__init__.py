@@ -40,7 +40,7 @@ from ..events import Recording, check_events, make_events  # noqa: F401 (make_ev
 from ..roi import DEFAULT_ROI_FRACTION, DEFAULT_ROI_SIZE, roi_frame
 from ..windows import BackgroundActivityFilter, background_activity_filter
 from ._edges import MIN_EDGE_PROMINENCE, straight_edges
-from ._pca import pca_axis
+from ._pca import event_pca
 from ._prst import (
     DEFAULT_EDGE_THRESHOLD,
     DEFAULT_MARGIN,
@@ -278,21 +278,21 @@ def _frame_deg(ev: np.ndarray, frame: str) -> float:
         return 0.0
     if frame != "principal":
         raise ValueError(f"frame must be 'sensor' or 'principal', got {frame!r}")
-    angle = pca_axis(ev["x"], ev["y"])[0]
+    angle = event_pca(ev)[0]
     return float(angle) if np.isfinite(angle) else 0.0
 
 
 def _roi_and_pca(ev: np.ndarray, o: dict[str, Any]) -> tuple[Any, int, float, np.ndarray, tuple[float, float], str]:
     """The spatial ROI, the PCA axis of its events, and the degeneracy reason ("" when none)."""
     roi = roi_frame(ev, o["size"], o["fraction"], pad_square=o["pad_square"], frame_deg=_frame_deg(ev, o["frame"]))
-    xi, yi = ev["x"][roi.inside], ev["y"][roi.inside]
-    pca_angle, eig, mean = pca_axis(xi, yi)
+    n_used = roi.n_inside
+    pca_angle, eig, mean = event_pca(ev, roi.inside)
     reason = ""
-    if len(xi) < o["min_events"]:
+    if n_used < o["min_events"]:
         reason = f"fewer than {o['min_events']} events"
     elif not np.sqrt(max(eig[1], 0.0)) >= o["line_std_px"]:
         reason = "the events lie on a single straight line"
-    return roi, len(xi), pca_angle, eig, mean, reason
+    return roi, n_used, pca_angle, eig, mean, reason
 
 
 def _elongation(eig: np.ndarray) -> float:

@@ -1,10 +1,16 @@
-"""The PCA baseline: the first principal component of the ROI's event coordinates (paper Section III)."""
+"""The PCA baseline: the first principal component of the ROI's event coordinates (paper Section III).
+
+Event coordinates are integers, so :func:`event_pca` sums their moments exactly (int64) and rounds once: the axis
+does not depend on the order of summation, and the compiled loop (dvsgrasp._accel) gives the same floats as numpy.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["pca_axis"]
+from .. import _accel
+
+__all__ = ["pca_axis", "event_pca"]
 
 
 def pca_axis(x: np.ndarray, y: np.ndarray) -> tuple[float, np.ndarray, tuple[float, float]]:
@@ -27,8 +33,32 @@ def pca_axis(x: np.ndarray, y: np.ndarray) -> tuple[float, np.ndarray, tuple[flo
     m = p.sum(axis=1) / n
     p -= m[:, None]  # centred first: no cancellation in the second moments
     c = (p @ p.T) / n
-    mx, my = float(m[0]), float(m[1])
-    sxx, syy, sxy = float(c[0, 0]), float(c[1, 1]), float(c[0, 1])
+    return _principal_axis(float(m[0]), float(m[1]), float(c[0, 0]), float(c[1, 1]), float(c[0, 1]))
+
+
+def event_pca(events: np.ndarray, mask: np.ndarray | None = None) -> tuple[float, np.ndarray, tuple[float, float]]:
+    """:func:`pca_axis` of events' pixel coordinates (those where ``mask`` is True), from exact integer moments."""
+    fast = _accel.compiled()
+    if fast is not None:
+        ev = np.ascontiguousarray(events)
+        f = ev.dtype.fields
+        m = b"" if mask is None else np.ascontiguousarray(mask, dtype=bool).view(np.uint8)
+        n, sx, sy, sxx, syy, sxy = fast.moments(ev, ev.dtype.itemsize, f["x"][1], f["y"][1], m)
+    else:
+        sel = events if mask is None else events[mask]
+        x, y = sel["x"].astype(np.int64), sel["y"].astype(np.int64)
+        n, sx, sy = len(sel), int(x.sum()), int(y.sum())
+        sxx, syy, sxy = int(x @ x), int(y @ y), int(x @ y)
+    if n < 2:
+        return float("nan"), np.full(2, np.nan), (float("nan"), float("nan"))
+    # centred moments from exact integers (Python's int arithmetic), one rounding each
+    nn = n * n
+    return _principal_axis(sx / n, sy / n, (n * sxx - sx * sx) / nn, (n * syy - sy * sy) / nn, (n * sxy - sx * sy) / nn)
+
+
+def _principal_axis(mx: float, my: float, sxx: float, syy: float, sxy: float
+                    ) -> tuple[float, np.ndarray, tuple[float, float]]:
+    """The angle, eigenvalues and mean of :func:`pca_axis` from the mean and the 2 × 2 covariance."""
     # closed form of the 2 × 2 symmetric eigenproblem
     half_tr = 0.5 * (sxx + syy)
     disc = np.hypot(0.5 * (sxx - syy), sxy)
