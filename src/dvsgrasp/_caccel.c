@@ -109,31 +109,35 @@ static PyObject *label8(PyObject *self, PyObject *args) {
                     L[i] = 0;
                     continue;
                 }
-                /* the neighbours already visited: left, upper left, up, upper right */
-                int32_t nb[4];
-                int k = 0;
-                if (x > 0 && mk[i - 1]) nb[k++] = L[i - 1];
-                if (y > 0) {
-                    if (x > 0 && mk[i - w - 1]) nb[k++] = L[i - w - 1];
-                    if (mk[i - w]) nb[k++] = L[i - w];
-                    if (x + 1 < w && mk[i - w + 1]) nb[k++] = L[i - w + 1];
-                }
-                if (k == 0) {
-                    parent[next] = next;
-                    L[i] = next++;
-                    continue;
-                }
-                Py_ssize_t r = find_root(parent, nb[0]);
-                for (int j = 1; j < k; j++) {
-                    Py_ssize_t q = find_root(parent, nb[j]);
+                /* the neighbours already visited: left d, upper left a, up b, upper right c. Those that touch
+                 * each other were joined when the later of them was visited (b touches a, c and d; a touches d),
+                 * so at most one union is left to do (Wu, Otoo and Suzuki's decision tree) */
+                const int d = x > 0 && mk[i - 1];
+                const int a = y > 0 && x > 0 && mk[i - w - 1];
+                const int b = y > 0 && mk[i - w];
+                const int c = y > 0 && x + 1 < w && mk[i - w + 1];
+                if (b) {
+                    L[i] = L[i - w];
+                } else if (c && (a || d)) {
+                    Py_ssize_t r = find_root(parent, L[i - w + 1]);
+                    Py_ssize_t q = find_root(parent, a ? L[i - w - 1] : L[i - 1]);
                     if (q < r) {
                         parent[r] = (int32_t)q;
                         r = q;
                     } else if (q > r) {
                         parent[q] = (int32_t)r;
                     }
+                    L[i] = (int32_t)r;
+                } else if (c) {
+                    L[i] = L[i - w + 1];
+                } else if (a) {
+                    L[i] = L[i - w - 1];
+                } else if (d) {
+                    L[i] = L[i - 1];
+                } else {
+                    parent[next] = next;
+                    L[i] = next++;
                 }
-                L[i] = (int32_t)r;
             }
         }
         final = (int32_t *)PyMem_Malloc(sizeof(int32_t) * (size_t)next);
@@ -787,7 +791,6 @@ static PyObject *fired_dilated(PyObject *self, PyObject *args) {
     Py_ssize_t itemsize, off_x, off_y, w, h, r;
     if (!PyArg_ParseTuple(args, "y*nnnnnnw*", &ev, &itemsize, &off_x, &off_y, &w, &h, &r, &out)) return NULL;
     PyObject *result = NULL;
-    int32_t *run = NULL;
     unsigned char *rows = NULL;
     Py_ssize_t n = records(&ev, itemsize, off_x, off_y, "fired_dilated");
     if (n < 0) goto done;
@@ -798,8 +801,7 @@ static PyObject *fired_dilated(PyObject *self, PyObject *args) {
     {
         unsigned char *M = (unsigned char *)out.buf;
         rows = (unsigned char *)PyMem_Calloc((size_t)(w * h), 1);
-        run = (int32_t *)PyMem_Malloc(sizeof(int32_t) * (size_t)((w > h ? w : h) + 1));
-        if (!rows || !run) {
+        if (!rows) {
             PyErr_NoMemory();
             goto done;
         }
@@ -813,29 +815,31 @@ static PyObject *fired_dilated(PyObject *self, PyObject *args) {
             }
             M[y * w + x] = 1;
         }
-        /* along each column, then along each row: a pixel is set when the running count over its window is > 0 */
-        for (Py_ssize_t x = 0; x < w; x++) {
-            run[0] = 0;
-            for (Py_ssize_t y = 0; y < h; y++) run[y + 1] = run[y] + M[y * w + x];
-            for (Py_ssize_t y = 0; y < h; y++) {
-                Py_ssize_t a = y - r < 0 ? 0 : y - r, b = y + r + 1 > h ? h : y + r + 1;
-                rows[y * w + x] = run[b] > run[a];
+        /* down the columns, then along the rows: each output row (pixel) ORs the 2r + 1 rows (pixels) around it,
+         * whole rows at a time; local sizes and restrict pointers (a byte store may alias anything) let the
+         * compiler vectorise the inner loops */
+        const Py_ssize_t W = w, H = h, R = r;
+        for (Py_ssize_t y = 0; y < H; y++) {
+            unsigned char *restrict dst = rows + y * W;
+            const Py_ssize_t a = y - R < 0 ? 0 : y - R, b = y + R + 1 > H ? H : y + R + 1;
+            for (Py_ssize_t k = a; k < b; k++) {
+                const unsigned char *restrict src = M + k * W;
+                for (Py_ssize_t x = 0; x < W; x++) dst[x] |= src[x];
             }
         }
-        for (Py_ssize_t y = 0; y < h; y++) {
-            const unsigned char *src = rows + y * w;
-            run[0] = 0;
-            for (Py_ssize_t x = 0; x < w; x++) run[x + 1] = run[x] + src[x];
-            for (Py_ssize_t x = 0; x < w; x++) {
-                Py_ssize_t a = x - r < 0 ? 0 : x - r, b = x + r + 1 > w ? w : x + r + 1;
-                M[y * w + x] = run[b] > run[a];
+        memset(M, 0, (size_t)(W * H));
+        for (Py_ssize_t y = 0; y < H; y++) {
+            const unsigned char *restrict src = rows + y * W;
+            unsigned char *restrict dst = M + y * W;
+            for (Py_ssize_t k = -R; k <= R; k++) {
+                const Py_ssize_t x0 = k < 0 ? -k : 0, x1 = k > 0 ? W - k : W; /* dst[x] |= src[x + k] inside */
+                for (Py_ssize_t x = x0; x < x1; x++) dst[x] |= src[x + k];
             }
         }
         Py_INCREF(Py_None);
         result = Py_None;
     }
 done:
-    PyMem_Free(run);
     PyMem_Free(rows);
     PyBuffer_Release(&ev);
     PyBuffer_Release(&out);

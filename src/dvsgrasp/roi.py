@@ -33,6 +33,7 @@ A box along the object's principal axis turns with the object, so everything mea
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
@@ -339,10 +340,12 @@ def _turned_frame(ev: np.ndarray, size: int, fraction: float, pad_square: bool, 
     # the box in frame coordinates, and the sensor pixels its corners span
     bu0, bv0 = (-left - 0.5 - ou) * sx, (-low - 0.5 - ov) * sy
     box_uv = (bu0, bv0, bu0 + bw * sx, bv0 + bh * sy)
-    ku = np.array([-left - 0.5, right + 0.5, right + 0.5, -left - 0.5])
-    kv = np.array([-low - 0.5, -low - 0.5, high + 0.5, high + 0.5])
-    kx, ky = cx + c * ku - s * kv, cy + s * ku + c * kv
-    kx, ky = np.round(kx, 9), np.round(ky, 9)  # a corner on a pixel edge stays on it (no extra pixel from rounding)
-    box = (int(np.floor(kx.min())), int(np.floor(ky.min())), int(np.ceil(kx.max())) - 1, int(np.ceil(ky.max())) - 1)
+    # the corners, rounded to 1e-9 pixel as numpy.round(v, 9) rounds (scaled, to even, scaled back): a corner on a
+    # pixel edge stays on it (no extra pixel from rounding); scalars, as the four corners are
+    corners = [(cx + c * u - s * v, cy + s * u + c * v) for u, v in
+               ((-left - 0.5, -low - 0.5), (right + 0.5, -low - 0.5), (right + 0.5, high + 0.5), (-left - 0.5, high + 0.5))]
+    kx = [round(x * 1e9) / 1e9 for x, _ in corners]
+    ky = [round(y * 1e9) / 1e9 for _, y in corners]
+    box = (math.floor(min(kx)), math.floor(min(ky)), math.ceil(max(kx)) - 1, math.ceil(max(ky)) - 1)
     return RoiFrame(image=image, box=box, origin=(cx + ou, cy + ov), scale=float(sx), scale_y=float(sy),
                     centroid=(cx, cy), inside=inside, n_events=int(n), frame_deg=frame_deg, box_uv=box_uv)
