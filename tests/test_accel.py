@@ -76,9 +76,9 @@ def test_the_compiled_distance_transform_is_scipys_squared():
         _accel._compiled.sqdist(np.ones(12, dtype=np.uint8), 2**62 + 3, 4, np.empty(12, dtype=np.int32))
     ev = np.zeros(3, dtype=[("t", "<i8"), ("x", "<i2"), ("y", "<i2"), ("p", "i1")])
     with pytest.raises(ValueError):  # a field beyond the record
-        _accel._compiled.grasp_frame(ev, 13, 12, 10, 1.0, 0.0, 0.98, False, 128.0, 4, np.empty(16, np.float32))
+        _accel._compiled.grasp_frame(ev, 13, 12, 10, 4, 4, 1.0, 0.0, 0.98, False, 128.0, 4, np.empty(16, np.float32))
     with pytest.raises(ValueError):  # a frame buffer that does not fit the size
-        _accel._compiled.grasp_frame(ev, 13, 8, 10, 1.0, 0.0, 0.98, False, 128.0, 4, np.empty(15, np.float32))
+        _accel._compiled.grasp_frame(ev, 13, 8, 10, 4, 4, 1.0, 0.0, 0.98, False, 128.0, 4, np.empty(15, np.float32))
     with pytest.raises(ValueError):  # an inside mask that does not fit the events
         _accel._compiled.turned_roi(ev, 13, 8, 10, 0.5, 0.5, 1.0, 0.0, 0.98, 4, True, np.empty(16, np.float32),
                                     np.empty(2, dtype=bool))
@@ -292,3 +292,25 @@ def test_the_compiled_dilated_fired_pixels_equal_numpys(w, h, n, grow, seed):
         finally:
             _accel.use(before)
     assert all(np.array_equal(a, b) for a, b in zip(*out))
+
+
+@pytest.mark.parametrize("on", [True, False])
+def test_an_event_off_the_sensor_is_named_and_leaves_the_filter_as_it_was(on):
+    from dvsgrasp.errors import CorruptDataError
+    from dvsgrasp.events import make_events
+    from dvsgrasp.grasp import grasp_input
+    from dvsgrasp.windows import BackgroundActivityFilter
+
+    ev = make_events(np.arange(5), [1, 2, 3, 10, 4], [1, 1, 1, 2, 1], np.ones(5))  # x = 10 on a 10-wide sensor
+    before = _accel.use(on)
+    try:
+        f = BackgroundActivityFilter((10, 8))
+        f.mask(ev[:3])
+        memory = f._support.copy()
+        with pytest.raises(CorruptDataError, match="event 3 at .x=10, y=2. lies outside the 10x8 sensor"):
+            f.mask(ev)
+        assert np.array_equal(f._support, memory)
+        with pytest.raises(CorruptDataError, match="event 3 at .x=10, y=2."):
+            grasp_input(ev, 0.0, sensor_size=(10, 8))
+    finally:
+        _accel.use(before)

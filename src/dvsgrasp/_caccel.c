@@ -10,6 +10,13 @@
 #include <string.h>
 #include <math.h>
 
+/* An int16 field of a record (no alignment assumed). */
+static int16_t field16(const char *rec, Py_ssize_t off) {
+    int16_t v;
+    memcpy(&v, rec + off, 2);
+    return v;
+}
+
 /* ba_filter(events, itemsize, off_t, off_x, off_y, support, w2, dt_us, keep)
  *
  * The background-activity filter of jAER (BackgroundActivityFilter): in stream order, an event at pixel p passes
@@ -38,6 +45,14 @@ static PyObject *ba_filter(PyObject *self, PyObject *args) {
         int64_t *s = (int64_t *)sup.buf;
         unsigned char *k = (unsigned char *)keep.buf;
         const Py_ssize_t off[8] = {-w2 - 1, -w2, -w2 + 1, -1, 1, w2 - 1, w2, w2 + 1};
+        for (Py_ssize_t i = 0; i < n; i++) { /* every event on the sensor first: an error leaves the memory as it was */
+            const int16_t x = field16(rec + i * itemsize, off_x), y = field16(rec + i * itemsize, off_y);
+            const Py_ssize_t p = ((Py_ssize_t)y + 1) * w2 + (Py_ssize_t)x + 1;
+            if (x < 0 || y < 0 || x >= w2 - 2 || p - w2 - 1 < 0 || p + w2 + 1 >= cells) {
+                PyErr_SetString(PyExc_ValueError, "ba_filter: an event lies outside the sensor");
+                goto done;
+            }
+        }
         for (Py_ssize_t i = 0; i < n; i++, rec += itemsize) {
             int64_t t;
             int16_t x, y;
@@ -45,10 +60,6 @@ static PyObject *ba_filter(PyObject *self, PyObject *args) {
             memcpy(&x, rec + off_x, 2);
             memcpy(&y, rec + off_y, 2);
             Py_ssize_t p = ((Py_ssize_t)y + 1) * w2 + (Py_ssize_t)x + 1;
-            if (x < 0 || y < 0 || p - w2 - 1 < 0 || p + w2 + 1 >= cells) {
-                PyErr_SetString(PyExc_ValueError, "ba_filter: an event lies outside the sensor");
-                goto done;
-            }
             /* the difference wraps as numpy's int64 does (unsigned arithmetic: no undefined overflow) */
             k[i] = (unsigned char)((int64_t)((uint64_t)t - (uint64_t)s[p]) <= dt);
             for (int j = 0; j < 8; j++) s[p + off[j]] = t;
@@ -396,27 +407,22 @@ static Py_ssize_t records(const Py_buffer *ev, Py_ssize_t itemsize, Py_ssize_t o
     return ev->len / itemsize;
 }
 
-static int16_t field16(const char *rec, Py_ssize_t off) {
-    int16_t v;
-    memcpy(&v, rec + off, 2);
-    return v;
-}
-
-/* grasp_frame(events, itemsize, off_x, off_y, c, s, fraction, roi_scale, sensor_side, size, out)
+/* grasp_frame(events, itemsize, off_x, off_y, width, height, c, s, fraction, roi_scale, sensor_side, size, out)
  *
  * dvsgrasp.grasp.grasp_input's steps 1-5 for a non-empty window, in its order of operations (so the same floats):
  * the events turned by the angle whose cosine and sine are c and s about their mean, the per-side quantile box
  * (fraction) with half a pixel of margin, the square (the box's longer side with roi_scale, else sensor_side),
  * bilinear splatting into `size` x `size` cells, scaled so that the 0.99 quantile of the occupied cells is 1 and
- * clipped there. `out` is the writable float32 frame (size * size), overwritten. */
+ * clipped there. `out` is the writable float32 frame (size * size), overwritten. An event off the width x height
+ * sensor is a ValueError. */
 static PyObject *grasp_frame(PyObject *self, PyObject *args) {
     (void)self;
     Py_buffer ev, out;
-    Py_ssize_t itemsize, off_x, off_y, size;
+    Py_ssize_t itemsize, off_x, off_y, size, width, height;
     double c, s, fraction, sensor_side;
     int roi_scale;
-    if (!PyArg_ParseTuple(args, "y*nnndddpdnw*", &ev, &itemsize, &off_x, &off_y, &c, &s, &fraction, &roi_scale,
-                          &sensor_side, &size, &out))
+    if (!PyArg_ParseTuple(args, "y*nnnnndddpdnw*", &ev, &itemsize, &off_x, &off_y, &width, &height, &c, &s, &fraction,
+                          &roi_scale, &sensor_side, &size, &out))
         return NULL;
     PyObject *result = NULL;
     double *xr = NULL, *yr = NULL, *tmp = NULL, *acc = NULL;
@@ -439,8 +445,13 @@ static PyObject *grasp_frame(PyObject *self, PyObject *args) {
         const char *rec = (const char *)ev.buf;
         double sx = 0.0, sy = 0.0; /* integer sums: exact, as numpy's pairwise ones */
         for (Py_ssize_t i = 0; i < n; i++) {
-            sx += field16(rec + i * itemsize, off_x);
-            sy += field16(rec + i * itemsize, off_y);
+            const int16_t x = field16(rec + i * itemsize, off_x), y = field16(rec + i * itemsize, off_y);
+            if (x < 0 || y < 0 || x >= width || y >= height) {
+                PyErr_SetString(PyExc_ValueError, "grasp_frame: an event lies outside the sensor");
+                goto done;
+            }
+            sx += x;
+            sy += y;
         }
         const double mx = sx / (double)n, my = sy / (double)n;
         for (Py_ssize_t i = 0; i < n; i++) {

@@ -29,7 +29,7 @@ from typing import Any, Iterator
 import numpy as np
 
 from . import _accel
-from .events import check_events
+from .events import check_events, check_within_sensor
 
 __all__ = [
     "count_windows",
@@ -206,15 +206,20 @@ class BackgroundActivityFilter:
         n = len(events)
         if n == 0:
             return np.zeros(0, dtype=bool)
-        check_events(events, self.sensor_size, what="BackgroundActivityFilter", within_sensor=True)
         fast = _accel.compiled()
+        # the compiled loop checks the coordinates as it reads them (the message, naming the event, comes from numpy)
+        check_events(events, self.sensor_size, what="BackgroundActivityFilter", within_sensor=fast is None)
         if fast is not None:  # the per-event loop itself, compiled (dvsgrasp._accel): the same answer
             keep = np.empty(n, dtype=bool)
             ev = np.ascontiguousarray(events)
             f = ev.dtype.fields
             # a support time beyond int64 passes every event either way
-            fast.ba_filter(ev, ev.dtype.itemsize, f["t"][1], f["x"][1], f["y"][1], self._support, self._w2,
-                           min(self.support_us(events), 2**63 - 1), keep)
+            try:
+                fast.ba_filter(ev, ev.dtype.itemsize, f["t"][1], f["x"][1], f["y"][1], self._support, self._w2,
+                               min(self.support_us(events), 2**63 - 1), keep)
+            except ValueError:
+                check_within_sensor(events, self.sensor_size, "BackgroundActivityFilter")  # names the event
+                raise
             return keep
         t = events["t"]
         pix = (events["y"].astype(np.int32) + 1) * self._w2 + events["x"] + 1

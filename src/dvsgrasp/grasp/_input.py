@@ -30,7 +30,7 @@ from typing import Iterable
 import numpy as np
 
 from .. import _accel
-from ..events import check_events
+from ..events import check_events, check_within_sensor
 
 __all__ = ["grasp_input", "grasp_inputs", "INPUT_SIZE"]
 
@@ -102,7 +102,9 @@ def grasp_input(
         ``events`` is not an EVENT_DTYPE array, an event lies outside ``sensor_size``, ``size < 2`` or
         ``roi_fraction`` is not in (0, 1].
     """
-    check_events(events, sensor_size, what="grasp_input", within_sensor=True)
+    fast = _accel.compiled()
+    # the compiled loop checks the coordinates as it reads them (the message, naming the event, comes from numpy)
+    check_events(events, sensor_size, what="grasp_input", within_sensor=fast is None)
     if size < 2:
         raise ValueError(f"size must be at least 2, got {size}")
     if not 0.0 < roi_fraction <= 1.0:
@@ -115,12 +117,15 @@ def grasp_input(
     width, height = sensor_size
     th = np.deg2rad(float(angle_deg))
     c, s = np.cos(th), np.sin(th)
-    fast = _accel.compiled()
     if fast is not None:  # steps 1-5 compiled (dvsgrasp._accel), in the order of operations below: the same frame
         ev = np.ascontiguousarray(events)
         f = ev.dtype.fields
-        fast.grasp_frame(ev, ev.dtype.itemsize, f["x"][1], f["y"][1], float(c), float(s), float(roi_fraction),
-                         scale == "roi", float(max(width, height)), int(size), frame)
+        try:
+            fast.grasp_frame(ev, ev.dtype.itemsize, f["x"][1], f["y"][1], int(width), int(height), float(c), float(s),
+                             float(roi_fraction), scale == "roi", float(max(width, height)), int(size), frame)
+        except ValueError:
+            check_within_sensor(events, sensor_size, "grasp_input")  # names the event
+            raise
         return frame
     x = events["x"].astype(np.float64)
     y = events["y"].astype(np.float64)
