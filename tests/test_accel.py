@@ -1,4 +1,5 @@
-"""The optional compiled loops (dvsgrasp._accel) give exactly the answers of the numpy/scipy code they stand in for."""
+"""The optional compiled loops (dvsgrasp._accel) give the answers of the numpy/scipy code they stand in for: exactly,
+but for PRST's float64 sums (the same exact products added in another order), which agree to rounding."""
 
 from __future__ import annotations
 
@@ -87,6 +88,7 @@ def test_the_compiled_distance_transform_is_scipys_squared():
 def test_the_window_chain_gives_the_same_results_on_both(pen_recording_path):
     from dvsgrasp.chain import WindowChain
     from dvsgrasp.io import read_events
+    from dvsgrasp.orientation import angle_error
 
     rec = read_events(pen_recording_path)
     out = {}
@@ -101,8 +103,10 @@ def test_the_window_chain_gives_the_same_results_on_both(pen_recording_path):
             _accel.use(before)
     assert len(out[True]) == len(out[False]) > 50
     for a, b in zip(out[True], out[False]):
-        assert np.array_equal(a[0], b[0]) and a[1:3] == b[1:3]
-        assert (a[3] is None) == (b[3] is None) and (a[3] is None or np.array_equal(a[3], b[3]))
+        # the PRST sums add the same float64 products in another order: the angles agree to rounding
+        assert np.array_equal(a[0], b[0]) and a[2] == b[2]
+        assert (a[1] is None) == (b[1] is None) and (a[1] is None or angle_error(a[1], b[1]) < 1e-9)
+        assert (a[3] is None) == (b[3] is None) and (a[3] is None or np.allclose(a[3], b[3], atol=1e-6))
 
 
 def test_the_run_time_imports_no_scipy_where_the_loops_are_compiled():
@@ -314,3 +318,27 @@ def test_an_event_off_the_sensor_is_named_and_leaves_the_filter_as_it_was(on):
             grasp_input(ev, 0.0, sensor_size=(10, 8))
     finally:
         _accel.use(before)
+
+
+@_PROPERTY
+@given(st.integers(0, 2**32 - 1), st.integers(3, 3000), st.integers(0, 3), st.sampled_from(["combined", "prst", "paper"]),
+       st.sampled_from([60, 20, 8]))
+def test_the_compiled_symmetry_sums_and_mirror_checks_equal_numpys_to_rounding(seed, n, kind, method, size):
+    from dvsgrasp.orientation import angle_error, estimate_orientation
+
+    w = _windows_to_compare(seed, n, kind)
+    out = []
+    for on in (True, False):
+        before = _accel.use(on)
+        try:
+            out.append(estimate_orientation(w, (128, 128), method=method, size=size, noise_filter=False))
+        finally:
+            _accel.use(before)
+    a, b = out
+    assert a.reliable == b.reliable and a.reason == b.reason
+    if b.symmetry is not None:
+        assert np.allclose(a.symmetry, b.symmetry, rtol=1e-12, atol=1e-14)
+        assert np.array_equal(a.candidates_deg, b.candidates_deg) and a.chosen == b.chosen
+        assert np.allclose(a.edge_score, b.edge_score, rtol=1e-12, atol=1e-14)
+        assert np.allclose(a.wd, b.wd, rtol=1e-12)
+        assert angle_error(a.angle_deg, b.angle_deg) < 1e-9  # circular: -90 and +90 are one axis

@@ -23,7 +23,8 @@ if sys.byteorder != "little":  # the loops read EVENT_DTYPE's little-endian fiel
     _compiled = None
 #: The compiled functions this version of the package calls: an older in-place build that lacks one is not used.
 FUNCTIONS = ("ba_filter", "label8", "sqdist", "grasp_frame", "turned_roi", "moments", "valid_events",
-             "fired_dilated")
+             "fired_dilated", "symmetry_sums",
+             "mirror_checks")
 if _compiled is not None and not all(hasattr(_compiled, f) for f in FUNCTIONS):
     _compiled = None
 

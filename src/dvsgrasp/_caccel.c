@@ -857,12 +857,194 @@ done:
     return result;
 }
 
+/* symmetry_sums(canvas, disc, maps, inverse, out)
+ *
+ * dvsgrasp.orientation._prst.symmetry_curve's sums, in float64: with f = canvas[disc] and g_a = canvas[maps[a]]
+ * (a < n_half = len(maps) / len(disc)), out[a] = (g_a . f) / (f . f) and, where `inverse` is not empty,
+ * out[n_half + a] = (g_a . canvas[inverse]) / (f . f). `canvas` is float32, the index arrays Py_ssize_t (numpy's
+ * intp), `out` float64 of n_half or 2 n_half values. Every index is checked against the canvas. */
+static PyObject *symmetry_sums(PyObject *self, PyObject *args) {
+    (void)self;
+    Py_buffer cv, dk, mp, iv, out;
+    if (!PyArg_ParseTuple(args, "y*y*y*y*w*", &cv, &dk, &mp, &iv, &out)) return NULL;
+    PyObject *result = NULL;
+    double *f = NULL, *j = NULL;
+    const Py_ssize_t nc = cv.len / (Py_ssize_t)sizeof(float), nd = dk.len / (Py_ssize_t)sizeof(Py_ssize_t);
+    const Py_ssize_t nh = nd ? mp.len / (Py_ssize_t)sizeof(Py_ssize_t) / nd : 0;
+    const int inv = iv.len != 0;
+    if (nd == 0 || nh == 0 || mp.len != nh * nd * (Py_ssize_t)sizeof(Py_ssize_t) ||
+        (inv && iv.len != dk.len) || out.len != (inv ? 2 : 1) * nh * (Py_ssize_t)sizeof(double)) {
+        PyErr_SetString(PyExc_ValueError, "symmetry_sums: inconsistent buffer sizes");
+        goto done;
+    }
+    {
+        const float *C = (const float *)cv.buf;
+        const Py_ssize_t *D = (const Py_ssize_t *)dk.buf, *M = (const Py_ssize_t *)mp.buf, *I = (const Py_ssize_t *)iv.buf;
+        double *O = (double *)out.buf;
+        f = (double *)PyMem_Malloc(sizeof(double) * (size_t)nd);
+        j = (double *)PyMem_Malloc(sizeof(double) * (size_t)nd);
+        if (!f || !j) {
+            PyErr_NoMemory();
+            goto done;
+        }
+        double den = 0.0;
+        for (Py_ssize_t i = 0; i < nd; i++) {
+            if (D[i] < 0 || D[i] >= nc || (inv && (I[i] < 0 || I[i] >= nc))) {
+                PyErr_SetString(PyExc_ValueError, "symmetry_sums: an index lies off the canvas");
+                goto done;
+            }
+            f[i] = C[D[i]];
+            j[i] = inv ? C[I[i]] : 0.0;
+            den += f[i] * f[i];
+        }
+        for (Py_ssize_t i = 0; i < nh * nd; i++)
+            if (M[i] < 0 || M[i] >= nc) {
+                PyErr_SetString(PyExc_ValueError, "symmetry_sums: an index lies off the canvas");
+                goto done;
+            }
+        for (Py_ssize_t a = 0; a < nh; a++) {
+            const Py_ssize_t *row = M + a * nd;
+            double sf = 0.0, sj = 0.0;
+            for (Py_ssize_t i = 0; i < nd; i++) {
+                const double g = C[row[i]];
+                sf += g * f[i];
+                sj += g * j[i];
+            }
+            O[a] = sf / den;
+            if (inv) O[nh + a] = sj / den;
+        }
+        Py_INCREF(Py_None);
+        result = Py_None;
+    }
+done:
+    PyMem_Free(f);
+    PyMem_Free(j);
+    PyBuffer_Release(&cv);
+    PyBuffer_Release(&dk);
+    PyBuffer_Release(&mp);
+    PyBuffer_Release(&iv);
+    PyBuffer_Release(&out);
+    return result;
+}
+
+/* mirror_checks(canvas, fmap, k, cand, ou, ov, size, step, smoothed, cos, sin, cu, cv, mirrors, scores, wd)
+ *
+ * dvsgrasp.orientation._prst's steps 4-5 for K candidate axes, on every step-th frame pixel (m = ceil(size / step)
+ * per side): the mirror matrices W = I_s * Gamma(I_s) (`mirrors`, float32 K * m * m: smoothed (float32 size * size)
+ * times the canvas (float32 k * k) read through the candidate's reflection map, int32 (n_axes, k, k) `fmap`, at
+ * canvas offset (ou, ov)), their Sobel edge scores (`scores`) and W_D (`wd`), float64 K each, as
+ * edge_scores and weighted_distances compute them: the same float32 Sobel gradients and distances, the sums in
+ * float64. `cos` and `sin` (float64 K) are those of the candidates' angles, (cu, cv) the centre. */
+static PyObject *mirror_checks(PyObject *self, PyObject *args) {
+    (void)self;
+    Py_buffer cv_, fm, cd, sm, co, si, mi, sc, wdb;
+    Py_ssize_t k, ou, ov, size, step;
+    double cu, cvv;
+    if (!PyArg_ParseTuple(args, "y*y*ny*nnnny*y*y*ddw*w*w*", &cv_, &fm, &k, &cd, &ou, &ov, &size, &step, &sm, &co, &si,
+                          &cu, &cvv, &mi, &sc, &wdb))
+        return NULL;
+    PyObject *result = NULL;
+    float *sv = NULL, *su = NULL;
+    const Py_ssize_t K = cd.len / (Py_ssize_t)sizeof(Py_ssize_t);
+    const Py_ssize_t m = step > 0 ? (size + step - 1) / step : 0;
+    const Py_ssize_t kk = k * k, n_axes = kk > 0 ? fm.len / (Py_ssize_t)sizeof(int32_t) / kk : 0;
+    if (k < 1 || k > 65536 || step < 1 || size < 1 || size > 4096 || ou < 0 || ov < 0 || ou + (m - 1) * step >= k ||
+        ov + (m - 1) * step >= k || cv_.len != kk * (Py_ssize_t)sizeof(float) ||
+        fm.len != n_axes * kk * (Py_ssize_t)sizeof(int32_t) || sm.len != size * size * (Py_ssize_t)sizeof(float) ||
+        co.len != K * (Py_ssize_t)sizeof(double) || si.len != co.len || mi.len != K * m * m * (Py_ssize_t)sizeof(float) ||
+        sc.len != K * (Py_ssize_t)sizeof(double) || wdb.len != sc.len) {
+        PyErr_SetString(PyExc_ValueError, "mirror_checks: inconsistent buffer sizes");
+        goto done;
+    }
+    {
+        const float *C = (const float *)cv_.buf, *S = (const float *)sm.buf;
+        const int32_t *F = (const int32_t *)fm.buf;
+        const Py_ssize_t *cand = (const Py_ssize_t *)cd.buf;
+        const double *cs = (const double *)co.buf, *sn = (const double *)si.buf;
+        float *W = (float *)mi.buf;
+        double *score = (double *)sc.buf, *wd = (double *)wdb.buf;
+        sv = (float *)PyMem_Malloc(sizeof(float) * (size_t)(m * m));
+        su = (float *)PyMem_Malloc(sizeof(float) * (size_t)(m * m));
+        if (!sv || !su) {
+            PyErr_NoMemory();
+            goto done;
+        }
+        for (Py_ssize_t q = 0; q < K; q++) {
+            if (cand[q] < 0 || cand[q] >= n_axes) {
+                PyErr_SetString(PyExc_ValueError, "mirror_checks: a candidate beyond the axes");
+                goto done;
+            }
+            const int32_t *map = F + cand[q] * kk;
+            float *w = W + q * m * m;
+            for (Py_ssize_t a = 0; a < m; a++)
+                for (Py_ssize_t b = 0; b < m; b++) {
+                    const int32_t j = map[(ov + a * step) * k + ou + b * step];
+                    if (j < 0 || j >= kk) {
+                        PyErr_SetString(PyExc_ValueError, "mirror_checks: an index lies off the canvas");
+                        goto done;
+                    }
+                    w[a * m + b] = S[(a * step) * size + b * step] * C[j];
+                }
+            /* Sobel on the interior, as _sobel: [1 2 1] across, then the difference along */
+            double suu = 0.0, svv = 0.0, suv = 0.0;
+            if (m >= 3) {
+                for (Py_ssize_t a = 0; a + 2 < m; a++)
+                    for (Py_ssize_t b = 0; b < m; b++)
+                        sv[a * m + b] = (w[a * m + b] + 2.0f * w[(a + 1) * m + b]) + w[(a + 2) * m + b];
+                for (Py_ssize_t a = 0; a < m; a++)
+                    for (Py_ssize_t b = 0; b + 2 < m; b++)
+                        su[a * m + b] = (w[a * m + b] + 2.0f * w[a * m + b + 1]) + w[a * m + b + 2];
+                for (Py_ssize_t a = 0; a + 2 < m; a++)
+                    for (Py_ssize_t b = 0; b + 2 < m; b++) {
+                        const float gu = sv[a * m + b + 2] - sv[a * m + b];
+                        const float gv = su[(a + 2) * m + b] - su[a * m + b];
+                        suu += (double)gu * gu;
+                        svv += (double)gv * gv;
+                        suv += (double)gu * gv;
+                    }
+            }
+            const double c = cs[q], s = sn[q], total = suu + svv;
+            const double across = c * c * suu + 2 * c * s * suv + s * s * svv;
+            score[q] = total > 0 ? across / (total > 1e-30 ? total : 1e-30) : 0.0;
+            /* W_D: the float32 distances from the axis, the sums in float64 */
+            double den = 0.0, num = 0.0;
+            for (Py_ssize_t a = 0; a < m; a++) {
+                const float dv = (float)(((double)(a * step) + 0.5 - cvv) * s);
+                for (Py_ssize_t b = 0; b < m; b++) {
+                    const float du = (float)(((double)(b * step) + 0.5 - cu) * c);
+                    const float x = w[a * m + b];
+                    den += x;
+                    num += (double)x * fabsf(du + dv);
+                }
+            }
+            wd[q] = den > 0 ? num / (den > 1e-30 ? den : 1e-30) : HUGE_VAL;
+        }
+        Py_INCREF(Py_None);
+        result = Py_None;
+    }
+done:
+    PyMem_Free(sv);
+    PyMem_Free(su);
+    PyBuffer_Release(&cv_);
+    PyBuffer_Release(&fm);
+    PyBuffer_Release(&cd);
+    PyBuffer_Release(&sm);
+    PyBuffer_Release(&co);
+    PyBuffer_Release(&si);
+    PyBuffer_Release(&mi);
+    PyBuffer_Release(&sc);
+    PyBuffer_Release(&wdb);
+    return result;
+}
+
 static PyMethodDef methods[] = {
     {"ba_filter", ba_filter, METH_VARARGS, "The background-activity filter's per-event loop (see the C source)."},
     {"label8", label8, METH_VARARGS, "8-connected components numbered as scipy.ndimage.label (see the C source)."},
     {"sqdist", sqdist, METH_VARARGS, "Exact squared Euclidean distance to the nearest nonzero pixel (the C source)."},
     {"grasp_frame", grasp_frame, METH_VARARGS, "The grasp input's turn, box and bilinear splatting (see the C source)."},
     {"turned_roi", turned_roi, METH_VARARGS, "The turned ROI frame's box and occupancy (see the C source)."},
+    {"symmetry_sums", symmetry_sums, METH_VARARGS, "PRST's S(theta) sums over the disc, float64 (see the C source)."},
+    {"mirror_checks", mirror_checks, METH_VARARGS, "PRST's mirror matrices, edge scores and W_D (see the C source)."},
     {"moments", moments, METH_VARARGS, "Exact integer moments of event coordinates (see the C source)."},
     {"valid_events", valid_events, METH_VARARGS, "The pipeline's check of a chunk of events (see the C source)."},
     {"fired_dilated", fired_dilated, METH_VARARGS, "The selection's dilated mask of fired pixels (see the C source)."},

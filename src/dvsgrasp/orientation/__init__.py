@@ -47,13 +47,12 @@ from ._prst import (
     DEFAULT_N_AXES,
     DEFAULT_SIGMA,
     DEFAULT_STRIDE,
-    edge_scores,
     frame_centroid,
     local_maxima,
+    mirror_checks,
     refine_peak,
     smooth,
     symmetry_curve,
-    weighted_distances,
 )
 from ..select import MIN_SELECTED, select_object
 from ._result import OrientationResult, angle_error, wrap_angle
@@ -336,10 +335,8 @@ def _prst(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **options
         cand = np.array([int(np.argmax(sym))])
     cand_deg = axes[cand]
     # the edge check and W_D on every mirror_step-th pixel: W_k varies over σ = 10 pixels
-    mirrors = smoothed[None, ::mirror_step, ::mirror_step] * reflector.reflect_axes(cand, mirror_step)
-    scores = edge_scores(mirrors, cand_deg)
+    mirrors, scores, wd = mirror_checks(smoothed, reflector, cand, cand_deg, mirror_step)
     ok = scores >= o["edge_threshold"]
-    wd = weighted_distances(mirrors, cand_deg, centre, mirror_step)
     if candidates == "perpendicular":
         # a household object has one mirror axis or two perpendicular ones: the strongest axis, and the
         # candidate nearest to its perpendicular (if within tolerance); spurious maxima in between (the

@@ -47,6 +47,7 @@ __all__ = [
     "local_maxima",
     "edge_scores",
     "weighted_distances",
+    "mirror_checks",
     "refine_peak",
     "DEFAULT_SIGMA",
     "DEFAULT_N_AXES",
@@ -323,15 +324,23 @@ def symmetry_curve(
     ref = make_reflector(smoothed, centroid, sigma, n_axes, margin, stride)
     t = ref.tables
     p = ref.parity
-    f = ref.canvas.take(t.disc[p])
-    g = ref.canvas.take(t.maps[p])  # (n_half, n_disc)
+    half = len(t.maps[p]) != n_axes  # the second half of the axes by point inversion
+    # the sums in float64 (float32 values, so every product is exact): the compiled loop and numpy's product
+    # agree to the last bits, whatever order each adds in
+    fast = _accel.compiled()
+    if fast is not None:
+        sym = np.empty(n_axes, dtype=np.float64)
+        fast.symmetry_sums(ref.canvas, t.disc[p], t.maps[p], t.inverse[p] if half else b"", sym)
+        return t.axes_deg, sym, ref
+    f = ref.canvas.take(t.disc[p]).astype(np.float64)
+    g = ref.canvas.take(t.maps[p]).astype(np.float64)  # (n_half, n_disc)
     den = float(f @ f)
-    if len(t.maps[p]) == n_axes:
+    if not half:
         sym = (g @ f) / den
     else:
-        j = ref.canvas.take(t.inverse[p])
+        j = ref.canvas.take(t.inverse[p]).astype(np.float64)
         sym = np.concatenate([g @ f, g @ j]) / den
-    return t.axes_deg, sym.astype(np.float64), ref
+    return t.axes_deg, sym, ref
 
 
 def symmetry_curve_reference(
@@ -402,11 +411,12 @@ def edge_scores(mirrors: np.ndarray, angles_deg: np.ndarray) -> np.ndarray:
     """
     gu, gv = _sobel(mirrors)
     k = len(gu)
-    gu = gu.reshape(k, -1)
-    gv = gv.reshape(k, -1)
-    suu = np.einsum("ij,ij->i", gu, gu).astype(np.float64)
-    svv = np.einsum("ij,ij->i", gv, gv).astype(np.float64)
-    suv = np.einsum("ij,ij->i", gu, gv).astype(np.float64)
+    # float32 gradients, their products summed in float64 (exact products: the compiled loop agrees to the last bits)
+    gu = gu.reshape(k, -1).astype(np.float64)
+    gv = gv.reshape(k, -1).astype(np.float64)
+    suu = np.einsum("ij,ij->i", gu, gu)
+    svv = np.einsum("ij,ij->i", gv, gv)
+    suv = np.einsum("ij,ij->i", gu, gv)
     th = np.radians(np.asarray(angles_deg, dtype=np.float64))
     c, s = np.cos(th), np.sin(th)
     total = suu + svv
@@ -427,8 +437,31 @@ def weighted_distances(
     dist = np.abs(du + dv).reshape(k, -1)
     w = mirrors.reshape(k, -1)
     den = w.sum(axis=1, dtype=np.float64)
-    num = np.einsum("ij,ij->i", w, dist).astype(np.float64)
+    num = np.einsum("ij,ij->i", w.astype(np.float64), dist.astype(np.float64))  # float64 sums, as edge_scores
     return np.where(den > 0, num / np.maximum(den, 1e-30), np.inf)
+
+
+def mirror_checks(smoothed: np.ndarray, reflector: Reflector, cand: np.ndarray, cand_deg: np.ndarray,
+                  step: int = 1) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Steps 4-5 for the candidate axes (indices ``cand`` into the tables' axes, at ``cand_deg``) on every
+    ``step``-th frame pixel: the mirror matrices ``W_k`` (K, m, m), their :func:`edge_scores` and their
+    :func:`weighted_distances` W_D. The compiled loop where it was built (dvsgrasp._accel), else numpy's."""
+    fast = _accel.compiled()
+    if fast is None:
+        mirrors = smoothed[None, ::step, ::step] * reflector.reflect_axes(cand, step)
+        return mirrors, edge_scores(mirrors, cand_deg), weighted_distances(mirrors, cand_deg, reflector.centre, step)
+    t = reflector.tables
+    m = len(range(0, t.size, step))
+    k = len(cand)
+    mirrors = np.empty((k, m, m), dtype=np.float32)
+    scores, wd = np.empty(k), np.empty(k)
+    th = np.radians(np.asarray(cand_deg, dtype=np.float64))
+    ou, ov = reflector.offset
+    fast.mirror_checks(reflector.canvas, t.frame_maps[reflector.parity], t.canvas,
+                       np.ascontiguousarray(cand, dtype=np.intp), ou, ov, t.size, step,
+                       np.ascontiguousarray(smoothed, dtype=np.float32), np.cos(th), np.sin(th),
+                       float(reflector.centre[0]), float(reflector.centre[1]), mirrors, scores, wd)
+    return mirrors, scores, wd
 
 
 def refine_peak(values: np.ndarray, i: int) -> float:
