@@ -228,24 +228,27 @@ static PyObject *sqdist(PyObject *self, PyObject *args) {
             PyErr_NoMemory();
             goto done;
         }
+        /* down the columns, then up, a whole row at a time (the inner loops run along rows, in memory order):
+         * each pixel's distance to the nearest feature in its column */
         int any = 0;
-        for (Py_ssize_t x = 0; x < w; x++) { /* down each column, then up: the distance to its nearest feature */
-            int64_t d = inf;
-            for (Py_ssize_t y = 0; y < h; y++) {
-                if (mk[y * w + x]) {
-                    d = 0;
-                    any = 1;
-                } else if (d < inf) {
-                    d++;
-                }
-                g[y * w + x] = d;
+        for (Py_ssize_t x = 0; x < w; x++) {
+            any |= mk[x] != 0;
+            g[x] = mk[x] ? 0 : inf;
+        }
+        for (Py_ssize_t y = 1; y < h; y++) {
+            const unsigned char *mr = mk + y * w;
+            const int64_t *up = g + (y - 1) * w;
+            int64_t *gr = g + y * w;
+            for (Py_ssize_t x = 0; x < w; x++) {
+                any |= mr[x] != 0;
+                gr[x] = mr[x] ? 0 : (up[x] < inf ? up[x] + 1 : inf);
             }
-            d = inf;
-            for (Py_ssize_t y = h - 1; y >= 0; y--) {
-                if (mk[y * w + x]) d = 0;
-                else if (d < inf) d++;
-                if (d < g[y * w + x]) g[y * w + x] = d;
-            }
+        }
+        for (Py_ssize_t y = h - 2; y >= 0; y--) {
+            const int64_t *down = g + (y + 1) * w;
+            int64_t *gr = g + y * w;
+            for (Py_ssize_t x = 0; x < w; x++)
+                if (down[x] + 1 < gr[x]) gr[x] = down[x] + 1;
         }
         if (!any) {
             PyErr_SetString(PyExc_ValueError, "sqdist: the mask holds no nonzero pixel");
@@ -904,14 +907,22 @@ static PyObject *symmetry_sums(PyObject *self, PyObject *args) {
             }
         for (Py_ssize_t a = 0; a < nh; a++) {
             const Py_ssize_t *row = M + a * nd;
-            double sf = 0.0, sj = 0.0;
-            for (Py_ssize_t i = 0; i < nd; i++) {
+            /* four partial sums each: the additions are not one chain waiting on the last */
+            double sf[4] = {0.0, 0.0, 0.0, 0.0}, sj[4] = {0.0, 0.0, 0.0, 0.0};
+            Py_ssize_t i = 0;
+            for (; i + 4 <= nd; i += 4)
+                for (int q = 0; q < 4; q++) {
+                    const double g = C[row[i + q]];
+                    sf[q] += g * f[i + q];
+                    sj[q] += g * j[i + q];
+                }
+            for (; i < nd; i++) {
                 const double g = C[row[i]];
-                sf += g * f[i];
-                sj += g * j[i];
+                sf[0] += g * f[i];
+                sj[0] += g * j[i];
             }
-            O[a] = sf / den;
-            if (inv) O[nh + a] = sj / den;
+            O[a] = ((sf[0] + sf[1]) + (sf[2] + sf[3])) / den;
+            if (inv) O[nh + a] = ((sj[0] + sj[1]) + (sj[2] + sj[3])) / den;
         }
         Py_INCREF(Py_None);
         result = Py_None;
