@@ -225,6 +225,17 @@ def test_the_compiled_turned_roi_equals_numpys(seed, n, kind, angle, size, pad, 
             _accel.use(before)
     a, b = out
     assert np.array_equal(a.image, b.image) and np.array_equal(a.inside, b.inside)
+    if a.image.any():  # PRST's centroid of the frame's event pixels: exact sums either way
+        from dvsgrasp.orientation._prst import frame_centroid
+
+        centres = []
+        for on in (True, False):
+            before = _accel.use(on)
+            try:
+                centres.append(frame_centroid(a.image))
+            finally:
+                _accel.use(before)
+        assert centres[0] == centres[1]
     assert (a.box, a.box_uv, a.origin, a.scale, a.scale_y, a.centroid) == (b.box, b.box_uv, b.origin, b.scale,
                                                                            b.scale_y, b.centroid)
 

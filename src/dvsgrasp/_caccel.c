@@ -1048,6 +1048,39 @@ done:
     return result;
 }
 
+/* occupancy_sums(image, h, w) -> (n, su, sv)
+ *
+ * The event pixels of a float32 frame (h x w, C order; nonzero = an event): their number and the sums of their
+ * pixel centres u + 0.5 and v + 0.5 (u the column, v the row). Exact in float64 for any frame this package makes:
+ * every term is a multiple of 0.5. */
+static PyObject *occupancy_sums(PyObject *self, PyObject *args) {
+    (void)self;
+    Py_buffer im;
+    Py_ssize_t h, w;
+    if (!PyArg_ParseTuple(args, "y*nn", &im, &h, &w)) return NULL;
+    PyObject *result = NULL;
+    if (h < 1 || w < 1 || h > 32768 || w > 32768 || im.len != h * w * (Py_ssize_t)sizeof(float)) {
+        PyErr_SetString(PyExc_ValueError, "occupancy_sums: inconsistent buffer sizes");
+        goto done;
+    }
+    {
+        const float *F = (const float *)im.buf;
+        long long n = 0;
+        double su = 0.0, sv = 0.0;
+        for (Py_ssize_t v = 0; v < h; v++)
+            for (Py_ssize_t u = 0; u < w; u++)
+                if (F[v * w + u] != 0.0f) {
+                    n++;
+                    su += (double)u + 0.5;
+                    sv += (double)v + 0.5;
+                }
+        result = Py_BuildValue("Ldd", n, su, sv);
+    }
+done:
+    PyBuffer_Release(&im);
+    return result;
+}
+
 static PyMethodDef methods[] = {
     {"ba_filter", ba_filter, METH_VARARGS, "The background-activity filter's per-event loop (see the C source)."},
     {"label8", label8, METH_VARARGS, "8-connected components numbered as scipy.ndimage.label (see the C source)."},
@@ -1056,6 +1089,7 @@ static PyMethodDef methods[] = {
     {"turned_roi", turned_roi, METH_VARARGS, "The turned ROI frame's box and occupancy (see the C source)."},
     {"symmetry_sums", symmetry_sums, METH_VARARGS, "PRST's S(theta) sums over the disc, float64 (see the C source)."},
     {"mirror_checks", mirror_checks, METH_VARARGS, "PRST's mirror matrices, edge scores and W_D (see the C source)."},
+    {"occupancy_sums", occupancy_sums, METH_VARARGS, "A frame's event pixels and their centres' sums (the C source)."},
     {"moments", moments, METH_VARARGS, "Exact integer moments of event coordinates (see the C source)."},
     {"valid_events", valid_events, METH_VARARGS, "The pipeline's check of a chunk of events (see the C source)."},
     {"fired_dilated", fired_dilated, METH_VARARGS, "The selection's dilated mask of fired pixels (see the C source)."},

@@ -303,7 +303,7 @@ def _plot(result: dict[str, Any], path: Path) -> None:
         ax.bar(xs, med, width, label=f"{label} (median)")
         ax.errorbar(xs, med, yerr=[np.zeros(len(med)), np.subtract(p99, med)], fmt="none", ecolor="black",
                     capsize=3, lw=0.8)
-    ax.axhline(1.0, color="red", ls="--", lw=1, label="goal: 1 ms per window end to end")
+    ax.axhline(0.5, color="red", ls="--", lw=1, label="goal: 0.5 ms per window end to end (median)")
     ax.set_yscale("log")
     ax.set_xticks(np.arange(len(names)) + 0.4 - width / 2, names, rotation=20)
     ax.set_ylabel("ms per 2000-event window (log; whisker = p99)")

@@ -195,18 +195,22 @@ def smooth(image: np.ndarray, sigma: float = DEFAULT_SIGMA) -> np.ndarray:
     fast = _accel.compiled()
     if fast is not None:  # the exact distance transform, compiled (dvsgrasp._accel): the same integers
         d2 = np.empty((size, size), dtype=np.int32)
-        fast.sqdist(np.ascontiguousarray(image != 0, dtype=np.uint8), size, size, d2)
+        fast.sqdist(np.ascontiguousarray(image != 0).view(np.uint8), size, size, d2)
     else:
         from scipy import ndimage as ndi  # 0.3 s to import in a new process: only without the compiled loops
 
         ft = ndi.distance_transform_edt(image == 0, return_distances=False, return_indices=True)
         d = ft - _grid_indices(size)
         d2 = d[0] * d[0] + d[1] * d[1]
-    return _gauss_lut(size, float(sigma))[d2]
+    return _gauss_lut(size, float(sigma)).take(d2)
 
 
 def frame_centroid(image: np.ndarray) -> tuple[float, float]:
     """Mean pixel centre ``(u, v)`` of the event pixels of a frame ("the centroid of the events in I_s")."""
+    fast = _accel.compiled()
+    if fast is not None and image.dtype == np.float32:  # one compiled pass; the sums are exact either way
+        n, su, sv = fast.occupancy_sums(np.ascontiguousarray(image), image.shape[0], image.shape[1])
+        return su / n, sv / n
     occ = image != 0
     n = float(np.count_nonzero(occ))
     c = np.arange(image.shape[0], dtype=np.float64) + 0.5
