@@ -24,6 +24,7 @@ from typing import Any, Iterator, Mapping
 
 import numpy as np
 
+from .events import compress_events
 from .orientation import DEFAULT_METHOD, METHODS, OrientationResult, estimate_orientation
 from .select import DEFAULT_MAX_COVERAGE, MIN_SELECTED, Selection, select_object
 
@@ -133,7 +134,7 @@ class WindowChain:
         sel = select_object(used, self.sensor_size, max_coverage=self.max_coverage)
         n_kept = int(sel.mask.sum())
         kept = sel.mask if MIN_SELECTED <= n_kept else np.ones(len(used), dtype=bool)
-        events = used if kept.all() else used[kept]
+        events = used if kept.all() else compress_events(used, kept)
         if not sel.found:
             return WindowResult(used, sel, kept, events, None, None)
         # combined would select the object again: it is selected already

@@ -23,6 +23,7 @@ __all__ = [
     "Recording",
     "as_events",
     "empty_events",
+    "compress_events",
     "make_events",
     "events_from_columns",
     "validate_events",
@@ -140,6 +141,18 @@ def check_within_sensor(events: np.ndarray, sensor_size: tuple[int, int], what: 
         i = int(np.argmax((x < 0) | (x >= w) | (y < 0) | (y >= h)))
         raise CorruptDataError(f"{what}: event {first_index + i} at (x={int(x[i])}, y={int(y[i])}) lies outside "
                                f"the {w}x{h} sensor")
+
+
+def compress_events(events: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """``events[mask]`` (a new array) copied by whole records: numpy copies a structured array's selection field
+    by field, 5-10× slower on a 2000-event window (about 33 against 4 µs), and this is on every window's path.
+
+    >>> ev = make_events([0, 1, 2], [5, 6, 7], [1, 1, 1], [1, 0, 1])
+    >>> compress_events(ev, np.array([True, False, True]))["x"].tolist()
+    [5, 7]
+    """
+    raw = events.view(np.dtype((np.void, events.dtype.itemsize)))
+    return raw[mask].view(events.dtype)
 
 
 def empty_events(n: int = 0) -> np.ndarray:

@@ -26,7 +26,7 @@ from typing import Any, Callable, Iterable, Iterator, Sequence
 import numpy as np
 
 from . import _accel
-from .events import EVENT_DTYPE, Recording, check_events
+from .events import EVENT_DTYPE, Recording, check_events, compress_events
 from .hand import HandController
 
 __all__ = [
@@ -440,7 +440,7 @@ class Pipeline:
         if ok.all():
             kept = events
         else:
-            kept = events[ok]
+            kept = compress_events(events, ok)
             self.stats.dropped_invalid += int(len(events) - len(kept))
         self._last_t = latest
         return kept

@@ -29,7 +29,7 @@ from typing import Any, Iterator
 import numpy as np
 
 from . import _accel
-from .events import check_events, check_within_sensor
+from .events import check_events, check_within_sensor, compress_events
 
 __all__ = [
     "count_windows",
@@ -248,7 +248,7 @@ class BackgroundActivityFilter:
 
     def __call__(self, events: np.ndarray) -> np.ndarray:
         """The events of the next batch that pass (a new array); updates the memory."""
-        return events[self.mask(events)]
+        return compress_events(events, self.mask(events))
 
 
 def background_activity_filter(
@@ -282,7 +282,7 @@ def background_activity_filter(
     if size is None:
         size = (int(ev["x"].max()) + 1, int(ev["y"].max()) + 1) if len(ev) else (1, 1)
     keep = BackgroundActivityFilter(size, dt_us, span_share=None).mask(ev)  # one batch: a fixed support time
-    return keep if return_mask else ev[keep]
+    return keep if return_mask else compress_events(ev, keep)
 
 
 def hot_pixel_mask(

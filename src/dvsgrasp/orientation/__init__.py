@@ -36,7 +36,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ..events import Recording, check_events, make_events  # noqa: F401 (make_events: the doctest)
+from ..events import Recording, check_events, compress_events, make_events  # noqa: F401 (make_events: the doctest)
 from ..roi import DEFAULT_ROI_FRACTION, DEFAULT_ROI_SIZE, roi_frame
 from ..windows import BackgroundActivityFilter, background_activity_filter
 from ._edges import MIN_EDGE_PROMINENCE, straight_edges
@@ -464,7 +464,7 @@ def _combined(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **opt
         sel = select_object(ev, sensor_size)
         kept = int(sel.mask.sum())
         share = sel.share if kept >= MIN_SELECTED else 1.0  # too little left: the selection is not used
-        used = ev if kept == len(ev) or kept < MIN_SELECTED else ev[sel.mask]
+        used = ev if kept == len(ev) or kept < MIN_SELECTED else compress_events(ev, sel.mask)
     else:  # the caller (the window chain) has selected the object's events already
         share, used = float("nan"), ev
     r = _prst(used, sensor_size, n_events, **{"frame": "principal", **options})
