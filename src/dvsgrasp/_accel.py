@@ -1,12 +1,13 @@
 """Which implementation of a hot loop runs: the optional compiled one (``dvsgrasp._caccel``) or numpy's.
 
-Three loops: the background-activity filter (:class:`dvsgrasp.windows.BackgroundActivityFilter`), the object
-selection's connected components (:func:`dvsgrasp.select.components`) and PRST's distance transform
-(:func:`dvsgrasp.orientation._prst.smooth`). The compiled loops are built by ``pip install`` where a C compiler is
-found (setup.py; nothing else is needed for them) and give exactly the answers of the numpy and scipy code they
-stand in for, which stays the reference and the fallback; with them the run time imports no scipy. Set the
-environment variable ``DVSGRASP_ACCEL=0`` before importing dvsgrasp to run numpy's, or call :func:`use` (the
-tests compare both). ``dvsgrasp bench`` says which ran.
+The loops of the window chain (docs/pipeline.md, "Speed"): the background-activity filter, the pipeline's check of
+a chunk, the object selection's dilation and connected components, the turned ROI frame, the PCA's moments, PRST's
+distance transform, frame centroid, S(θ) sums and candidate checks, and the grasp input. The compiled loops are
+built by ``pip install`` where a C compiler is found (setup.py; nothing else is needed for them) and give the
+answers of the numpy and scipy code they stand in for, which stays the reference and the fallback: exactly, but for
+PRST's float64 sums, which add the same exact products in another order (they agree to about 1e-14); with them the
+run time imports no scipy. Set the environment variable ``DVSGRASP_ACCEL=0`` before importing dvsgrasp to run
+numpy's, or call :func:`use` (the tests compare both). ``dvsgrasp bench`` says which ran.
 """
 
 from __future__ import annotations
