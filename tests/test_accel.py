@@ -352,4 +352,6 @@ def test_the_compiled_symmetry_sums_and_mirror_checks_equal_numpys_to_rounding(s
         assert np.array_equal(a.candidates_deg, b.candidates_deg) and a.chosen == b.chosen
         assert np.allclose(a.edge_score, b.edge_score, rtol=1e-12, atol=1e-14)
         assert np.allclose(a.wd, b.wd, rtol=1e-12)
+        assert (a.mirror is None) == (b.mirror is None) and (a.mirror is None or np.array_equal(a.mirror, b.mirror))
+        assert np.array_equal(a.smoothed, b.smoothed)
         assert angle_error(a.angle_deg, b.angle_deg) < 1e-9  # circular: -90 and +90 are one axis

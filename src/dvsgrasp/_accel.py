@@ -25,7 +25,8 @@ if sys.byteorder != "little":  # the loops read EVENT_DTYPE's little-endian fiel
 #: The compiled functions this version of the package calls: an older in-place build that lacks one is not used.
 FUNCTIONS = ("ba_filter", "label8", "sqdist", "grasp_frame", "turned_roi", "moments", "valid_events",
              "fired_dilated", "symmetry_sums",
-             "mirror_checks", "occupancy_sums")
+             "mirror_checks", "occupancy_sums",
+             "reflector_canvas")
 if _compiled is not None and not all(hasattr(_compiled, f) for f in FUNCTIONS):
     _compiled = None
 

@@ -1081,6 +1081,48 @@ done:
     return result;
 }
 
+/* reflector_canvas(smoothed, size, margin, falloff, k, ou, ov, canvas)
+ *
+ * dvsgrasp.orientation._prst.make_reflector's canvas: the frame's I_s (float32 size x size) extended by `margin`
+ * pixels on every side with its border values times `falloff` (float32, (size + 2 margin)^2), placed with frame
+ * pixel (0, 0) at canvas pixel (ou, ov) of the float32 k x k `canvas`, zero elsewhere (overwritten). */
+static PyObject *reflector_canvas(PyObject *self, PyObject *args) {
+    (void)self;
+    Py_buffer sm, fo, cv;
+    Py_ssize_t size, margin, k, ou, ov;
+    if (!PyArg_ParseTuple(args, "y*nny*nnnw*", &sm, &size, &margin, &fo, &k, &ou, &ov, &cv)) return NULL;
+    PyObject *result = NULL;
+    const Py_ssize_t e = size + 2 * margin;
+    if (size < 1 || size > 4096 || margin < 0 || margin > 4096 || k < 1 || k > 65536 || ou - margin < 0 ||
+        ov - margin < 0 || ou - margin + e > k || ov - margin + e > k || sm.len != size * size * (Py_ssize_t)sizeof(float) ||
+        fo.len != e * e * (Py_ssize_t)sizeof(float) || cv.len != k * k * (Py_ssize_t)sizeof(float)) {
+        PyErr_SetString(PyExc_ValueError, "reflector_canvas: inconsistent buffer sizes");
+        goto done;
+    }
+    {
+        const float *S = (const float *)sm.buf, *FO = (const float *)fo.buf;
+        float *C = (float *)cv.buf;
+        memset(C, 0, sizeof(float) * (size_t)(k * k));
+        for (Py_ssize_t a = 0; a < e; a++) {
+            Py_ssize_t r = a - margin;
+            r = r < 0 ? 0 : (r > size - 1 ? size - 1 : r); /* the nearest frame row (edge padding) */
+            float *dst = C + (ov - margin + a) * k + (ou - margin);
+            for (Py_ssize_t b = 0; b < e; b++) {
+                Py_ssize_t q = b - margin;
+                q = q < 0 ? 0 : (q > size - 1 ? size - 1 : q);
+                dst[b] = S[r * size + q] * FO[a * e + b];
+            }
+        }
+        Py_INCREF(Py_None);
+        result = Py_None;
+    }
+done:
+    PyBuffer_Release(&sm);
+    PyBuffer_Release(&fo);
+    PyBuffer_Release(&cv);
+    return result;
+}
+
 static PyMethodDef methods[] = {
     {"ba_filter", ba_filter, METH_VARARGS, "The background-activity filter's per-event loop (see the C source)."},
     {"label8", label8, METH_VARARGS, "8-connected components numbered as scipy.ndimage.label (see the C source)."},
@@ -1090,6 +1132,7 @@ static PyMethodDef methods[] = {
     {"symmetry_sums", symmetry_sums, METH_VARARGS, "PRST's S(theta) sums over the disc, float64 (see the C source)."},
     {"mirror_checks", mirror_checks, METH_VARARGS, "PRST's mirror matrices, edge scores and W_D (see the C source)."},
     {"occupancy_sums", occupancy_sums, METH_VARARGS, "A frame's event pixels and their centres' sums (the C source)."},
+    {"reflector_canvas", reflector_canvas, METH_VARARGS, "PRST's extended I_s on its canvas (see the C source)."},
     {"moments", moments, METH_VARARGS, "Exact integer moments of event coordinates (see the C source)."},
     {"valid_events", valid_events, METH_VARARGS, "The pipeline's check of a chunk of events (see the C source)."},
     {"fired_dilated", fired_dilated, METH_VARARGS, "The selection's dilated mask of fired pixels (see the C source)."},

@@ -50,6 +50,7 @@ from ._prst import (
     frame_centroid,
     local_maxima,
     mirror_checks,
+    mirror_matrix,
     refine_peak,
     smooth,
     symmetry_curve,
@@ -395,7 +396,7 @@ def _prst(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **options
         peak_symmetry=peak,
         roi=roi,
         smoothed=smoothed,
-        mirror=mirrors[j] if mirror_step == 1 else smoothed * reflector.reflect_axes(cand[j : j + 1])[0],
+        mirror=mirrors[j] if mirror_step == 1 else mirror_matrix(smoothed, reflector, int(cand[j])),
         centroid=centre,
         eigenvalues=eig,
         pca_deg=pca_angle,
@@ -469,8 +470,7 @@ def _combined(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **opt
         share, used = float("nan"), ev
     r = _prst(used, sensor_size, n_events, **{"frame": "principal", **options})
     if r.reliable and len(r.candidates_deg) > 1:
-        axes = list(r.axes_deg)
-        idx = np.array([axes.index(a) for a in r.candidates_deg])
+        idx = np.searchsorted(r.axes_deg, r.candidates_deg)  # the axes are sorted; the candidates are among them
         s = r.symmetry[idx]
         ok = r.edge_ok if r.edge_ok.any() else np.ones(len(idx), dtype=bool)
         lo, hi = float(r.symmetry.min()), float(s[ok].max())
@@ -481,7 +481,7 @@ def _combined(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **opt
             j = int(pool[np.argmax(_extent_ratios(x, y, r.candidates_deg[pool]))])
             if j != r.chosen:
                 grid = float(r.candidates_deg[j])
-                angle = grid + (refine_peak(r.symmetry, int(idx[j])) * (180.0 / len(axes)) if options.get("refine", True)
+                angle = grid + (refine_peak(r.symmetry, int(idx[j])) * (180.0 / len(r.axes_deg)) if options.get("refine", True)
                                 else 0.0)
                 r = replace(r, angle_deg=wrap_angle(angle), chosen=j, grid_angle_deg=grid,
                             peak_symmetry=float(s[j]), mirror=None)

@@ -48,6 +48,7 @@ __all__ = [
     "edge_scores",
     "weighted_distances",
     "mirror_checks",
+    "mirror_matrix",
     "refine_peak",
     "DEFAULT_SIGMA",
     "DEFAULT_N_AXES",
@@ -293,9 +294,15 @@ def make_reflector(
     cu, cv = tu / 2.0, tv / 2.0
     ccu, ccv = _canvas_centre(k, parity)
     ou, ov = int(round(ccu - cu)), int(round(ccv - cv))
-    ext = smoothed.reshape(-1).take(_edge_index(size, margin)) * _falloff(size, margin, float(sigma))
-    canvas = np.zeros(k * k, dtype=np.float32)
-    canvas.reshape(k, k)[ov - margin : ov + size + margin, ou - margin : ou + size + margin] = ext
+    canvas = np.empty(k * k, dtype=np.float32)
+    fast = _accel.compiled()
+    if fast is not None and smoothed.dtype == np.float32:  # one compiled pass: the same float32 products
+        fast.reflector_canvas(np.ascontiguousarray(smoothed), size, margin, _falloff(size, margin, float(sigma)), k,
+                              ou, ov, canvas)
+    else:
+        ext = smoothed.reshape(-1).take(_edge_index(size, margin)) * _falloff(size, margin, float(sigma))
+        canvas.fill(0.0)
+        canvas.reshape(k, k)[ov - margin : ov + size + margin, ou - margin : ou + size + margin] = ext
     return Reflector(tables=t, canvas=canvas, parity=parity, offset=(ou, ov), centre=(cu, cv))
 
 
@@ -443,6 +450,14 @@ def weighted_distances(
     den = w.sum(axis=1, dtype=np.float64)
     num = np.einsum("ij,ij->i", w.astype(np.float64), dist.astype(np.float64))  # float64 sums, as edge_scores
     return np.where(den > 0, num / np.maximum(den, 1e-30), np.inf)
+
+
+def mirror_matrix(smoothed: np.ndarray, reflector: Reflector, axis_index: int) -> np.ndarray:
+    """Eq. (3) on the whole frame for one grid axis: ``W = I_s ∘ Γ_θ(I_s)``, (size, size) float32."""
+    fast = _accel.compiled()
+    if fast is None:
+        return smoothed * reflector.reflect_axes(np.array([axis_index]))[0]
+    return mirror_checks(smoothed, reflector, np.array([axis_index]), reflector.tables.axes_deg[[axis_index]])[0][0]
 
 
 def mirror_checks(smoothed: np.ndarray, reflector: Reflector, cand: np.ndarray, cand_deg: np.ndarray,
