@@ -48,7 +48,6 @@ __all__ = [
     "edge_scores",
     "weighted_distances",
     "mirror_checks",
-    "mirror_matrix",
     "refine_peak",
     "DEFAULT_SIGMA",
     "DEFAULT_N_AXES",
@@ -450,14 +449,6 @@ def weighted_distances(
     den = w.sum(axis=1, dtype=np.float64)
     num = np.einsum("ij,ij->i", w.astype(np.float64), dist.astype(np.float64))  # float64 sums, as edge_scores
     return np.where(den > 0, num / np.maximum(den, 1e-30), np.inf)
-
-
-def mirror_matrix(smoothed: np.ndarray, reflector: Reflector, axis_index: int) -> np.ndarray:
-    """Eq. (3) on the whole frame for one grid axis: ``W = I_s ∘ Γ_θ(I_s)``, (size, size) float32."""
-    fast = _accel.compiled()
-    if fast is None:
-        return smoothed * reflector.reflect_axes(np.array([axis_index]))[0]
-    return mirror_checks(smoothed, reflector, np.array([axis_index]), reflector.tables.axes_deg[[axis_index]])[0][0]
 
 
 def mirror_checks(smoothed: np.ndarray, reflector: Reflector, cand: np.ndarray, cand_deg: np.ndarray,
