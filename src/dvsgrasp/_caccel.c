@@ -113,20 +113,31 @@ static PyObject *label8(PyObject *self, PyObject *args) {
         }
         int32_t next = 1;
         parent[0] = 0;
+        /* only the box around the foreground is visited (raster order inside it is raster order overall) */
+        Py_ssize_t y0 = h, y1 = -1, x0 = w, x1 = -1;
         for (Py_ssize_t y = 0; y < h; y++) {
-            for (Py_ssize_t x = 0; x < w; x++) {
+            const unsigned char *row = mk + y * w;
+            Py_ssize_t a = 0, b = w - 1;
+            while (a < w && !row[a]) a++;
+            if (a == w) continue;
+            while (!row[b]) b--;
+            if (y < y0) y0 = y;
+            y1 = y;
+            if (a < x0) x0 = a;
+            if (b > x1) x1 = b;
+        }
+        memset(L, 0, sizeof(int32_t) * (size_t)(h * w));
+        for (Py_ssize_t y = y0; y <= y1; y++) {
+            for (Py_ssize_t x = x0; x <= x1; x++) {
                 Py_ssize_t i = y * w + x;
-                if (!mk[i]) {
-                    L[i] = 0;
-                    continue;
-                }
+                if (!mk[i]) continue;
                 /* the neighbours already visited: left d, upper left a, up b, upper right c. Those that touch
                  * each other were joined when the later of them was visited (b touches a, c and d; a touches d),
                  * so at most one union is left to do (Wu, Otoo and Suzuki's decision tree) */
-                const int d = x > 0 && mk[i - 1];
-                const int a = y > 0 && x > 0 && mk[i - w - 1];
-                const int b = y > 0 && mk[i - w];
-                const int c = y > 0 && x + 1 < w && mk[i - w + 1];
+                const int d = x > x0 && mk[i - 1];
+                const int a = y > y0 && x > x0 && mk[i - w - 1];
+                const int b = y > y0 && mk[i - w];
+                const int c = y > y0 && x < x1 && mk[i - w + 1];
                 if (b) {
                     L[i] = L[i - w];
                 } else if (c && (a || d)) {
@@ -171,8 +182,8 @@ static PyObject *label8(PyObject *self, PyObject *args) {
             B[4 * j + 2] = (int32_t)w;
             B[4 * j + 3] = 0;
         }
-        for (Py_ssize_t y = 0; y < h; y++) {
-            for (Py_ssize_t x = 0; x < w; x++) {
+        for (Py_ssize_t y = y0; y <= y1; y++) {
+            for (Py_ssize_t x = x0; x <= x1; x++) {
                 Py_ssize_t i = y * w + x;
                 if (!L[i]) continue;
                 int32_t f = final[L[i]];
