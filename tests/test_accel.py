@@ -14,6 +14,18 @@ pytestmark = pytest.mark.skipif(not _accel.BUILT, reason="the optional compiled 
                                 "at install time)")
 
 
+def _on_both(fn):
+    """``[fn() with the compiled loops, fn() with numpy's]``."""
+    out = []
+    for on in (True, False):
+        before = _accel.use(on)
+        try:
+            out.append(fn())
+        finally:
+            _accel.use(before)
+    return out
+
+
 def _masks():
     rng = np.random.default_rng(0)
     from scipy import ndimage
@@ -91,18 +103,15 @@ def test_the_window_chain_gives_the_same_results_on_both(pen_recording_path):
     from dvsgrasp.orientation import angle_error
 
     rec = read_events(pen_recording_path)
-    out = {}
-    for on in (True, False):
-        before = _accel.use(on)
-        try:
-            chain = WindowChain(rec.sensor_size, input_kwargs={"size": 64})
-            out[on] = [(r.kept, r.orientation.angle_deg if r.orientation is not None else None,
-                        r.orientation.reliable if r.orientation is not None else None, r.input)
-                       for _, _, r in chain.windows(rec, 2000)]
-        finally:
-            _accel.use(before)
-    assert len(out[True]) == len(out[False]) > 50
-    for a, b in zip(out[True], out[False]):
+    def run():
+        chain = WindowChain(rec.sensor_size, input_kwargs={"size": 64})
+        return [(r.kept, r.orientation.angle_deg if r.orientation is not None else None,
+                 r.orientation.reliable if r.orientation is not None else None, r.input)
+                for _, _, r in chain.windows(rec, 2000)]
+
+    compiled, numpy = _on_both(run)
+    assert len(compiled) == len(numpy) > 50
+    for a, b in zip(compiled, numpy):
         # the PRST sums add the same float64 products in another order: the angles agree to rounding
         assert np.array_equal(a[0], b[0]) and a[2] == b[2]
         assert (a[1] is None) == (b[1] is None) and (a[1] is None or angle_error(a[1], b[1]) < 1e-9)
@@ -150,14 +159,11 @@ def test_the_compiled_filter_equals_numpys_on_any_stream(w, h, n, seed, share, c
     t = np.sort(rng.integers(0, int(rng.choice([50, 5_000, 500_000])), n))  # dense, equal and sparse timestamps
     ev = make_events(t, rng.integers(0, w, n), rng.integers(0, h, n), rng.integers(0, 2, n))
     edges = np.unique(np.clip(np.cumsum(cuts), 0, n))
-    out = []
-    for on in (True, False):
-        before = _accel.use(on)
-        try:
-            f = BackgroundActivityFilter((w, h), dt_us=2_000, span_share=share)
-            out.append((np.concatenate([f.mask(p) for p in np.split(ev, edges)]), f._support.copy()))
-        finally:
-            _accel.use(before)
+    def run():
+        f = BackgroundActivityFilter((w, h), dt_us=2_000, span_share=share)
+        return np.concatenate([f.mask(p) for p in np.split(ev, edges)]), f._support.copy()
+
+    out = _on_both(run)
     assert np.array_equal(out[0][0], out[1][0]) and np.array_equal(out[0][1], out[1][1])
 
 
@@ -199,13 +205,7 @@ def test_the_compiled_grasp_input_equals_numpys(seed, n, kind, angle, size, scal
     from dvsgrasp.grasp import grasp_input
 
     w = _windows_to_compare(seed, n, kind)
-    out = []
-    for on in (True, False):
-        before = _accel.use(on)
-        try:
-            out.append(grasp_input(w, angle, size=size, scale=scale, roi_fraction=fraction))
-        finally:
-            _accel.use(before)
+    out = _on_both(lambda: grasp_input(w, angle, size=size, scale=scale, roi_fraction=fraction))
     assert np.array_equal(out[0], out[1])
 
 
@@ -216,25 +216,13 @@ def test_the_compiled_turned_roi_equals_numpys(seed, n, kind, angle, size, pad, 
     from dvsgrasp.roi import roi_frame
 
     w = _windows_to_compare(seed, n, kind)
-    out = []
-    for on in (True, False):
-        before = _accel.use(on)
-        try:
-            out.append(roi_frame(w, size, fraction, pad_square=pad, frame_deg=angle if angle else 1.0))
-        finally:
-            _accel.use(before)
+    out = _on_both(lambda: roi_frame(w, size, fraction, pad_square=pad, frame_deg=angle if angle else 1.0))
     a, b = out
     assert np.array_equal(a.image, b.image) and np.array_equal(a.inside, b.inside)
     if a.image.any():  # PRST's centroid of the frame's event pixels: exact sums either way
         from dvsgrasp.orientation._prst import frame_centroid
 
-        centres = []
-        for on in (True, False):
-            before = _accel.use(on)
-            try:
-                centres.append(frame_centroid(a.image))
-            finally:
-                _accel.use(before)
+        centres = _on_both(lambda: frame_centroid(a.image))
         assert centres[0] == centres[1]
     assert (a.box, a.box_uv, a.origin, a.scale, a.scale_y, a.centroid) == (b.box, b.box_uv, b.origin, b.scale,
                                                                            b.scale_y, b.centroid)
@@ -247,13 +235,7 @@ def test_the_compiled_event_pca_equals_numpys(seed, n, kind, masked):
 
     w = _windows_to_compare(seed, max(n, 1), kind)[:n]
     mask = np.random.default_rng(seed).random(len(w)) < 0.7 if masked else None
-    out = []
-    for on in (True, False):
-        before = _accel.use(on)
-        try:
-            out.append(event_pca(w, mask))
-        finally:
-            _accel.use(before)
+    out = _on_both(lambda: event_pca(w, mask))
     (a, ea, ma), (b, eb, mb) = out
     assert np.array_equal([a, *ea, *ma], [b, *eb, *mb], equal_nan=True)
     sel = w if mask is None else w[mask]
@@ -278,16 +260,12 @@ def test_the_compiled_check_of_a_chunk_equals_numpys(seed, n, cuts):
     ev["x"], ev["y"] = rng.integers(-3, 40, n), rng.integers(-3, 34, n)
     ev["p"] = rng.integers(-1, 3, n)
     edges = np.unique(np.clip(np.cumsum(cuts), 0, n))
-    out = []
-    for on in (True, False):
-        before = _accel.use(on)
-        try:
-            # the check alone: a pipeline's state without its model
-            pipe = SimpleNamespace(sensor_size=(36, 30), _last_t=np.iinfo(np.int64).min, stats=StreamStats())
-            kept = [Pipeline._valid(pipe, c) for c in np.split(ev, edges)]
-            out.append((np.concatenate(kept), pipe._last_t, pipe.stats.dropped_invalid))
-        finally:
-            _accel.use(before)
+    def run():  # the check alone: a pipeline's state without its model
+        pipe = SimpleNamespace(sensor_size=(36, 30), _last_t=np.iinfo(np.int64).min, stats=StreamStats())
+        kept = [Pipeline._valid(pipe, c) for c in np.split(ev, edges)]
+        return np.concatenate(kept), pipe._last_t, pipe.stats.dropped_invalid
+
+    out = _on_both(run)
     assert np.array_equal(out[0][0], out[1][0]) and out[0][1:] == out[1][1:]
 
 
@@ -299,13 +277,7 @@ def test_the_compiled_dilated_fired_pixels_equal_numpys(w, h, n, grow, seed):
 
     rng = np.random.default_rng(seed)
     ev = make_events(np.arange(n), rng.integers(0, w, n), rng.integers(0, h, n), rng.integers(0, 2, n))
-    out = []
-    for on in (True, False):
-        before = _accel.use(on)
-        try:
-            out.append(components(ev, (w, h), grow))
-        finally:
-            _accel.use(before)
+    out = _on_both(lambda: components(ev, (w, h), grow))
     assert all(np.array_equal(a, b) for a, b in zip(*out))
 
 
@@ -338,13 +310,7 @@ def test_the_compiled_symmetry_sums_and_mirror_checks_equal_numpys_to_rounding(s
     from dvsgrasp.orientation import angle_error, estimate_orientation
 
     w = _windows_to_compare(seed, n, kind)
-    out = []
-    for on in (True, False):
-        before = _accel.use(on)
-        try:
-            out.append(estimate_orientation(w, (128, 128), method=method, size=size, noise_filter=False))
-        finally:
-            _accel.use(before)
+    out = _on_both(lambda: estimate_orientation(w, (128, 128), method=method, size=size, noise_filter=False))
     a, b = out
     assert a.reliable == b.reliable and a.reason == b.reason
     if b.symmetry is not None:

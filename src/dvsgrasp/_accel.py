@@ -15,6 +15,9 @@ from __future__ import annotations
 import os
 import sys
 from types import ModuleType
+from typing import Any
+
+import numpy as np
 
 try:
     from . import _caccel as _compiled
@@ -51,3 +54,11 @@ def compiled() -> ModuleType | None:
 def name() -> str:
     """``"compiled"`` or ``"numpy"``: what the hot loops run on now (for reports)."""
     return "compiled" if _on else "numpy"
+
+
+def records(events: np.ndarray, *fields: str) -> tuple[Any, ...]:
+    """How the compiled loops read events: ``(the array, C-contiguous; its record size; the byte offset of each of
+    ``fields`` in a record)``, the first arguments of every compiled function that takes events."""
+    ev = np.ascontiguousarray(events)
+    f = ev.dtype.fields
+    return (ev, ev.dtype.itemsize, *(f[name][1] for name in fields))

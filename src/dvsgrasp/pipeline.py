@@ -423,11 +423,8 @@ class Pipeline:
         w, h = self.sensor_size
         fast = _accel.compiled()
         if fast is not None:  # the same test in one compiled pass (dvsgrasp._accel)
-            ev = np.ascontiguousarray(events)
-            f = ev.dtype.fields
-            ok = np.empty(len(ev), dtype=bool)
-            latest = fast.valid_events(ev, ev.dtype.itemsize, f["t"][1], f["x"][1], f["y"][1], f["p"][1], w, h,
-                                       self._last_t, ok)
+            ok = np.empty(len(events), dtype=bool)
+            latest = fast.valid_events(*_accel.records(events, "t", "x", "y", "p"), w, h, self._last_t, ok)
         else:
             ok = (events["x"] >= 0) & (events["x"] < w) & (events["y"] >= 0) & (events["y"] < h)
             ok &= (events["p"] == 0) | (events["p"] == 1)

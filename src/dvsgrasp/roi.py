@@ -327,12 +327,10 @@ def _turned_frame(ev: np.ndarray, size: int, fraction: float, pad_square: bool, 
     c, s = float(np.cos(t)), float(np.sin(t))
     fast = _accel.compiled()
     if fast is not None:  # the per-event and per-pixel steps, compiled (dvsgrasp._accel): the same answer
-        e = np.ascontiguousarray(ev)
-        f = e.dtype.fields
         image = np.empty((size, size), dtype=np.float32)
         inside = np.empty(n, dtype=bool)
-        edges = fast.turned_roi(e, e.dtype.itemsize, f["x"][1], f["y"][1], cx, cy, c, s, float(fraction), int(size),
-                                bool(pad_square), image, inside)
+        edges = fast.turned_roi(*_accel.records(ev, "x", "y"), cx, cy, c, s, float(fraction), int(size), bool(pad_square),
+                                image, inside)
     else:
         edges, inside, image = _turned_pixels(ev, (cx, cy), c, s, fraction, size, pad_square)
     left, right, low, high = edges

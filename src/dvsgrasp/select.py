@@ -128,10 +128,8 @@ def _components(events: np.ndarray, sensor_size: tuple[int, int], grow: int
     y = events["y"].astype(np.intp)
     fast = _accel.compiled()
     if fast is not None:  # the fired pixels and their dilation in one compiled pass (dvsgrasp._accel)
-        ev = np.ascontiguousarray(events)
-        f = ev.dtype.fields
         fired = np.empty((h, w), dtype=bool)
-        fast.fired_dilated(ev, ev.dtype.itemsize, f["x"][1], f["y"][1], w, h, max(int(grow), 0), fired)
+        fast.fired_dilated(*_accel.records(events, "x", "y"), w, h, max(int(grow), 0), fired)
     else:
         fired = np.zeros((h, w), dtype=bool)
         fired[y, x] = True

@@ -211,11 +211,9 @@ class BackgroundActivityFilter:
         check_events(events, self.sensor_size, what="BackgroundActivityFilter", within_sensor=fast is None)
         if fast is not None:  # the per-event loop itself, compiled (dvsgrasp._accel): the same answer
             keep = np.empty(n, dtype=bool)
-            ev = np.ascontiguousarray(events)
-            f = ev.dtype.fields
             # a support time beyond int64 passes every event either way
             try:
-                fast.ba_filter(ev, ev.dtype.itemsize, f["t"][1], f["x"][1], f["y"][1], self._support, self._w2,
+                fast.ba_filter(*_accel.records(events, "t", "x", "y"), self._support, self._w2,
                                min(self.support_us(events), 2**63 - 1), keep)
             except ValueError:
                 check_within_sensor(events, self.sensor_size, "BackgroundActivityFilter")  # names the event

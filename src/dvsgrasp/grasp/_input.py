@@ -118,10 +118,8 @@ def grasp_input(
     th = np.deg2rad(float(angle_deg))
     c, s = np.cos(th), np.sin(th)
     if fast is not None:  # steps 1-5 compiled (dvsgrasp._accel), in the order of operations below: the same frame
-        ev = np.ascontiguousarray(events)
-        f = ev.dtype.fields
         try:
-            fast.grasp_frame(ev, ev.dtype.itemsize, f["x"][1], f["y"][1], int(width), int(height), float(c), float(s),
+            fast.grasp_frame(*_accel.records(events, "x", "y"), int(width), int(height), float(c), float(s),
                              float(roi_fraction), scale == "roi", float(max(width, height)), int(size), frame)
         except ValueError:
             check_within_sensor(events, sensor_size, "grasp_input")  # names the event

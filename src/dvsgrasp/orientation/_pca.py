@@ -40,10 +40,8 @@ def event_pca(events: np.ndarray, mask: np.ndarray | None = None) -> tuple[float
     """:func:`pca_axis` of events' pixel coordinates (those where ``mask`` is True), from exact integer moments."""
     fast = _accel.compiled()
     if fast is not None:
-        ev = np.ascontiguousarray(events)
-        f = ev.dtype.fields
         m = b"" if mask is None else np.ascontiguousarray(mask, dtype=bool).view(np.uint8)
-        n, sx, sy, sxx, syy, sxy = fast.moments(ev, ev.dtype.itemsize, f["x"][1], f["y"][1], m)
+        n, sx, sy, sxx, syy, sxy = fast.moments(*_accel.records(events, "x", "y"), m)
     else:
         sel = events if mask is None else events[mask]
         x, y = sel["x"].astype(np.int64), sel["y"].astype(np.int64)
