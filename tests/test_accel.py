@@ -321,3 +321,52 @@ def test_the_compiled_symmetry_sums_and_mirror_checks_equal_numpys_to_rounding(s
         assert (a.mirror is None) == (b.mirror is None) and (a.mirror is None or np.array_equal(a.mirror, b.mirror))
         assert np.array_equal(a.smoothed, b.smoothed)
         assert angle_error(a.angle_deg, b.angle_deg) < 1e-9  # circular: -90 and +90 are one axis
+
+
+def _symmetric_shapes():
+    """Outlines with several exactly equivalent mirror axes: a star, a box, a ring (their S and W_D tie)."""
+    from dvsgrasp.events import make_events
+
+    for a, b in ((28, 29), (22, 25), (25, 22), (12, 12), (30, 9)):
+        for kind in range(3):
+            pts = {(u, v) for u in range(-a, a + 1) for v in range(-b, b + 1)
+                   if (kind == 0 and (u == 0 or v == 0 or abs(u) == abs(v)))
+                   or (kind == 1 and (abs(u) == a or abs(v) == b))
+                   or (kind == 2 and abs((u / a) ** 2 + (v / b) ** 2 - 1) < 0.08)}
+            p = np.array(sorted(pts))
+            yield make_events(np.arange(len(p)), 64 + p[:, 0], 64 + p[:, 1], np.ones(len(p)))
+
+
+@pytest.mark.parametrize("method", ["combined", "prst", "paper"])
+def test_exactly_symmetric_shapes_get_the_same_axis_from_both(method):
+    # tied axes go to the first (local_maxima's and W_D's tie rules), whatever the last bits of the sums
+    from dvsgrasp.orientation import angle_error, estimate_orientation
+
+    for ev in _symmetric_shapes():
+        a, b = _on_both(lambda: estimate_orientation(ev, (128, 128), method, noise_filter=None))
+        assert a.reliable == b.reliable and angle_error(a.angle_deg, b.angle_deg) < 1e-9
+
+
+@pytest.mark.parametrize("on", [True, False])
+def test_the_selection_names_an_event_off_the_sensor(on):
+    from dvsgrasp.errors import CorruptDataError
+    from dvsgrasp.events import make_events
+    from dvsgrasp.select import select_object
+
+    ev = make_events(np.arange(4), [1, 2, -1, 3], [1, 1, 2, 1], np.ones(4))
+    before = _accel.use(on)
+    try:
+        with pytest.raises(CorruptDataError, match="event 2 at .x=-1, y=2. lies outside the 10x8 sensor"):
+            select_object(ev, (10, 8))
+    finally:
+        _accel.use(before)
+
+
+def test_a_turned_box_that_holds_no_event_gives_an_empty_frame_on_both():
+    from dvsgrasp.events import make_events
+    from dvsgrasp.roi import roi_frame
+
+    ev = make_events(np.arange(4), [1, 3, 2, 0], [3, 2, 3, 0], np.ones(4))  # each side's edge from another event
+    a, b = _on_both(lambda: roi_frame(ev, 8, 0.01, frame_deg=30.0))
+    assert not a.inside.any() and not a.image.any()
+    assert np.array_equal(a.image, b.image) and np.array_equal(a.inside, b.inside) and a.box == b.box

@@ -33,6 +33,9 @@ FUNCTIONS = ("ba_filter", "label8", "sqdist", "grasp_frame", "turned_roi", "mome
 if _compiled is not None and not all(hasattr(_compiled, f) for f in FUNCTIONS):
     _compiled = None
 
+#: The largest frame side (pixels) the compiled frame loops take; a larger frame runs numpy's loops.
+MAX_FRAME = 4096
+
 #: True when the compiled loops were built and import.
 BUILT: bool = _compiled is not None
 

@@ -843,7 +843,7 @@ static PyObject *fired_dilated(PyObject *self, PyObject *args) {
         /* down the columns, then along the rows: each output row (pixel) ORs the 2r + 1 rows (pixels) around it,
          * whole rows at a time; local sizes and restrict pointers (a byte store may alias anything) let the
          * compiler vectorise the inner loops */
-        const Py_ssize_t W = w, H = h, R = r;
+        const Py_ssize_t W = w, H = h, R = r < (w > h ? w : h) ? r : (w > h ? w : h); /* beyond the image: all */
         for (Py_ssize_t y = 0; y < H; y++) {
             unsigned char *restrict dst = rows + y * W;
             const Py_ssize_t a = y - R < 0 ? 0 : y - R, b = y + R + 1 > H ? H : y + R + 1;

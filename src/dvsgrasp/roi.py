@@ -297,7 +297,7 @@ def _turned_pixels(ev: np.ndarray, centroid: tuple[float, float], c: float, s: f
     # every event lands in the frame pixel containing its pixel centre (the down-sampling rule) ...
     u = np.minimum(((du[inside] - ou) * sx).astype(np.int64), size - 1)
     v = np.minimum(((dv[inside] - ov) * sy).astype(np.int64), size - 1)
-    if sx >= 1.0 and sy >= 1.0:
+    if sx >= 1.0 and sy >= 1.0 and len(xi):
         # ... and, up-sampling, every frame pixel also takes the sensor pixel under its centre. Both, because on a
         # turned grid the frame pixels' centres (1/scale apart) can step over a sensor pixel when the scale is
         # below √2: the centres alone would lose events.
@@ -326,7 +326,7 @@ def _turned_frame(ev: np.ndarray, size: int, fraction: float, pad_square: bool, 
     t = np.radians(frame_deg)
     c, s = float(np.cos(t)), float(np.sin(t))
     fast = _accel.compiled()
-    if fast is not None:  # the per-event and per-pixel steps, compiled (dvsgrasp._accel): the same answer
+    if fast is not None and size <= _accel.MAX_FRAME and np.isfinite(t):  # compiled (dvsgrasp._accel): the same answer
         image = np.empty((size, size), dtype=np.float32)
         inside = np.empty(n, dtype=bool)
         edges = fast.turned_roi(*_accel.records(ev, "x", "y"), cx, cy, c, s, float(fraction), int(size), bool(pad_square),

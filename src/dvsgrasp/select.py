@@ -39,6 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _accel
+from .events import check_within_sensor
 
 __all__ = ["Selection", "select_object", "components", "DEFAULT_GROW_PX", "DEFAULT_MIN_SHARE", "DEFAULT_MAX_GAP",
            "DEFAULT_MAX_COVERAGE", "DEFAULT_LINE_STD_PX", "MIN_SELECTED"]
@@ -129,8 +130,13 @@ def _components(events: np.ndarray, sensor_size: tuple[int, int], grow: int
     fast = _accel.compiled()
     if fast is not None:  # the fired pixels and their dilation in one compiled pass (dvsgrasp._accel)
         fired = np.empty((h, w), dtype=bool)
-        fast.fired_dilated(*_accel.records(events, "x", "y"), w, h, max(int(grow), 0), fired)
+        try:
+            fast.fired_dilated(*_accel.records(events, "x", "y"), w, h, max(int(grow), 0), fired)
+        except ValueError:
+            check_within_sensor(events, (w, h), "select_object")  # names the event
+            raise
     else:
+        check_within_sensor(events, (w, h), "select_object")
         fired = np.zeros((h, w), dtype=bool)
         fired[y, x] = True
         if grow > 0:

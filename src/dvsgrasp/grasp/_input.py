@@ -104,7 +104,8 @@ def grasp_input(
     """
     fast = _accel.compiled()
     # the compiled loop checks the coordinates as it reads them (the message, naming the event, comes from numpy)
-    check_events(events, sensor_size, what="grasp_input", within_sensor=fast is None)
+    check_events(events, sensor_size, what="grasp_input",
+                 within_sensor=fast is None or size > _accel.MAX_FRAME or not np.isfinite(angle_deg))
     if size < 2:
         raise ValueError(f"size must be at least 2, got {size}")
     if not 0.0 < roi_fraction <= 1.0:
@@ -117,7 +118,8 @@ def grasp_input(
     width, height = sensor_size
     th = np.deg2rad(float(angle_deg))
     c, s = np.cos(th), np.sin(th)
-    if fast is not None:  # steps 1-5 compiled (dvsgrasp._accel), in the order of operations below: the same frame
+    if fast is not None and size <= _accel.MAX_FRAME and np.isfinite(th):  # steps 1-5 compiled (dvsgrasp._accel),
+        # in the order of operations below: the same frame
         try:
             fast.grasp_frame(*_accel.records(events, "x", "y"), int(width), int(height), float(c), float(s),
                              float(roi_fraction), scale == "roi", float(max(width, height)), int(size), frame)

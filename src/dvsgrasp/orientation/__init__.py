@@ -363,7 +363,10 @@ def _prst(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **options
         pool = ok if ok.any() else np.ones_like(ok)
     else:
         raise ValueError(f"candidates must be 'perpendicular', 'strong' or 'all', got {candidates!r}")
-    j = int(np.argmin(np.where(pool, wd, np.inf)))
+    # the least W_D; candidates within rounding of it (an exactly symmetric shape's equivalent axes) are a tie, which
+    # goes to the first: so the answer does not depend on the order in which an implementation adds (dvsgrasp._accel)
+    pooled = np.where(pool, wd, np.inf)
+    j = int(np.argmax(pooled <= pooled.min() * (1.0 + WD_TIE)))
     grid_angle = float(cand_deg[j])
     peak = float(sym[cand[j]])
     if not reason and peak < o["min_peak_symmetry"]:
@@ -407,6 +410,10 @@ def _paper(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **option
     """PRST+NDIST as the paper writes it (:data:`PAPER_OPTIONS` over any options given)."""
     return replace(_prst(ev, sensor_size, n_events, **{**options, **PAPER_OPTIONS}), method="paper")
 
+
+#: Two candidates' W_D within this relative difference are a tie (to rounding: the float64 sums agree to about
+#: 1e-14), which goes to the first candidate.
+WD_TIE = 1e-9
 
 #: ``combined``: the PRST candidates whose S rises at least this share of the way from S's minimum to the best
 #: candidate compete on their extent (chosen: docs/orientation.md).

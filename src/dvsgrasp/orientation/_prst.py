@@ -388,14 +388,20 @@ def symmetry_curve_reference(
     return out / float((big * big)[disc].sum())
 
 
-def local_maxima(values: np.ndarray) -> np.ndarray:
-    """Indices of the circular local maxima of ``values`` (a plateau counts once, at its first index).
+#: Values of S(θ) closer than this are equal (a plateau) for :func:`local_maxima`: an exactly symmetric shape's
+#: equivalent axes tie, and the last bits of a sum depend on the order an implementation adds in (dvsgrasp._accel).
+S_TIE = 1e-12
+
+
+def local_maxima(values: np.ndarray, tie: float = S_TIE) -> np.ndarray:
+    """Indices of the circular local maxima of ``values`` (a plateau counts once, at its first index; neighbours
+    closer than ``tie`` are a plateau).
 
     A constant curve has no maxima; the caller then falls back to the global maximum.
     """
     v = np.asarray(values)
     ext = np.concatenate([v[-1:], v, v[:1]])
-    return np.flatnonzero((v > ext[:-2]) & (v >= ext[2:]))
+    return np.flatnonzero((v > ext[:-2] + tie) & (v >= ext[2:] - tie))
 
 
 def _sobel(stack: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
