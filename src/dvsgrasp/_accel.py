@@ -2,7 +2,7 @@
 
 The loops of the window chain (docs/pipeline.md, "Speed"): the background-activity filter, the pipeline's check of
 a chunk, the object selection's dilation and connected components, the turned ROI frame, the PCA's moments, PRST's
-distance transform, frame centroid, S(θ) sums and candidate checks, and the grasp input. The compiled loops are
+distance transform, frame centroid, reflection canvas, S(θ) sums and candidate checks, and the grasp input. The compiled loops are
 built by ``pip install`` where a C compiler is found (setup.py; nothing else is needed for them) and give the
 answers of the numpy and scipy code they stand in for, which stays the reference and the fallback: exactly, but for
 PRST's float64 sums, which add the same exact products in another order (they agree to about 1e-14); with them the
