@@ -370,3 +370,19 @@ def test_a_turned_box_that_holds_no_event_gives_an_empty_frame_on_both():
     a, b = _on_both(lambda: roi_frame(ev, 8, 0.01, frame_deg=30.0))
     assert not a.inside.any() and not a.image.any()
     assert np.array_equal(a.image, b.image) and np.array_equal(a.inside, b.inside) and a.box == b.box
+
+
+@pytest.mark.parametrize("size", [2, 3, 5, 7])
+@pytest.mark.parametrize("margin", [0, 1])
+def test_a_small_frame_with_a_small_margin_stays_on_the_canvas(size, margin):
+    # the canvas once had room for the extended frame only, and the S disc of a small frame reached off it
+    from dvsgrasp.events import make_events
+    from dvsgrasp.orientation import angle_error, estimate_orientation
+
+    rng = np.random.default_rng(size + 10 * margin)
+    s = rng.uniform(-20, 20, 300)
+    ev = make_events(np.arange(300), np.rint(64 + 0.5 * s + rng.normal(0, 1, 300)), np.rint(64 + s), np.ones(300))
+    for method in ("paper", "prst", "combined"):
+        a, b = _on_both(lambda: estimate_orientation(ev, (128, 128), method, size=size, margin=margin,
+                                                     noise_filter=None))
+        assert a.reliable == b.reliable and angle_error(a.angle_deg, b.angle_deg) < 1e-9

@@ -120,7 +120,9 @@ def prst_tables(
     """
     if radius is None:
         radius = size / np.sqrt(2.0) + 2.0
-    k = 2 * (size + margin) + 2
+    # room for the extended frame and for the whole disc around any centroid in the frame (a small frame with a
+    # small margin would otherwise read off the canvas)
+    k = max(2 * (size + margin) + 2, 2 * int(np.ceil(radius)) + 4)
     axes = -90.0 + (180.0 / n_axes) * np.arange(n_axes)
     n_half = n_axes // 2 if n_axes % 2 == 0 else n_axes
     rm = _reflection_matrices(axes[:n_half])
