@@ -93,7 +93,7 @@ def test_the_compiled_distance_transform_is_scipys_squared():
     with pytest.raises(ValueError):  # a frame buffer that does not fit the size
         _accel._compiled.grasp_frame(ev, 13, 8, 10, 4, 4, 1.0, 0.0, 0.98, False, 128.0, 4, np.empty(15, np.float32))
     with pytest.raises(ValueError):  # an inside mask that does not fit the events
-        _accel._compiled.turned_roi(ev, 13, 8, 10, 0.5, 0.5, 1.0, 0.0, 0.98, 4, True, np.empty(16, np.float32),
+        _accel._compiled.turned_roi(ev, 13, 8, 10, 1.0, 0.0, 0.98, 4, True, np.empty(16, np.float32),
                                     np.empty(2, dtype=bool))
 
 

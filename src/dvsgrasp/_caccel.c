@@ -574,21 +574,22 @@ static double side_edge(double *d, Py_ssize_t m, double fraction) {
     return v;
 }
 
-/* turned_roi(events, itemsize, off_x, off_y, cx, cy, c, s, fraction, size, pad_square, image, inside)
- *     -> (left, right, low, high)
+/* turned_roi(events, itemsize, off_x, off_y, c, s, fraction, size, pad_square, image, inside)
+ *     -> (cx, cy, left, right, low, high)
  *
- * dvsgrasp.roi._turned_frame's per-event and per-pixel steps, in its order of operations: the pixel centres
- * turned by the frame's angle (cosine c, sine s) about the centroid (cx, cy), the four side edges, the events
+ * dvsgrasp.roi._turned_frame's per-event and per-pixel steps, in its order of operations: the centroid (cx, cy) of
+ * the pixel centres (the exact integer sums over n, plus 0.5), the pixel centres turned by the frame's angle
+ * (cosine c, sine s) about it, the four side edges, the events
  * inside the box (`inside`, one byte each) and the occupancy frame (`image`, float32 size * size, overwritten).
  * The caller derives the box's other numbers from the four edges, as _turned_frame does. */
 static PyObject *turned_roi(PyObject *self, PyObject *args) {
     (void)self;
     Py_buffer ev, img, ins;
     Py_ssize_t itemsize, off_x, off_y, size;
-    double cx, cy, c, s, fraction;
+    double c, s, fraction;
     int pad_square;
-    if (!PyArg_ParseTuple(args, "y*nnndddddnpw*w*", &ev, &itemsize, &off_x, &off_y, &cx, &cy, &c, &s, &fraction,
-                          &size, &pad_square, &img, &ins))
+    if (!PyArg_ParseTuple(args, "y*nnndddnpw*w*", &ev, &itemsize, &off_x, &off_y, &c, &s, &fraction, &size,
+                          &pad_square, &img, &ins))
         return NULL;
     PyObject *result = NULL;
     double *du = NULL, *dv = NULL, *tmp = NULL;
@@ -609,6 +610,12 @@ static PyObject *turned_roi(PyObject *self, PyObject *args) {
             goto done;
         }
         const char *rec = (const char *)ev.buf;
+        long long sum_x = 0, sum_y = 0;
+        for (Py_ssize_t i = 0; i < n; i++) {
+            sum_x += field16(rec + i * itemsize, off_x);
+            sum_y += field16(rec + i * itemsize, off_y);
+        }
+        const double cx = (double)sum_x / (double)n + 0.5, cy = (double)sum_y / (double)n + 0.5;
         const double ox_ = 0.5 - cx, oy_ = 0.5 - cy;
         for (Py_ssize_t i = 0; i < n; i++) {
             double dx = (double)field16(rec + i * itemsize, off_x) + ox_;
@@ -711,7 +718,7 @@ static PyObject *turned_roi(PyObject *self, PyObject *args) {
             if (u < 0 || v < 0) continue; /* cannot happen: the box lies inside the frame */
             F[v * size + u] = 1.0f;
         }
-        result = Py_BuildValue("dddd", left, right, low, high);
+        result = Py_BuildValue("dddddd", cx, cy, left, right, low, high);
     }
 done:
     PyMem_Free(du);

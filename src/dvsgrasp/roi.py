@@ -321,17 +321,19 @@ def _turned_frame(ev: np.ndarray, size: int, fraction: float, pad_square: bool, 
     ``-frame_deg`` about the centroid; the box edges fall half a pixel beyond the outermost kept centres, as
     the paper's pixel box does."""
     n = len(ev)
-    cx = float(np.add.reduce(ev["x"], dtype=np.float64)) / n + 0.5
-    cy = float(np.add.reduce(ev["y"], dtype=np.float64)) / n + 0.5
     t = np.radians(frame_deg)
     c, s = float(np.cos(t)), float(np.sin(t))
     fast = _accel.compiled()
     if fast is not None and size <= _accel.MAX_FRAME and np.isfinite(t):  # compiled (dvsgrasp._accel): the same answer
         image = np.empty((size, size), dtype=np.float32)
         inside = np.empty(n, dtype=bool)
-        edges = fast.turned_roi(*_accel.records(ev, "x", "y"), cx, cy, c, s, float(fraction), int(size), bool(pad_square),
-                                image, inside)
+        cx, cy, *edges = fast.turned_roi(*_accel.records(ev, "x", "y"), c, s, float(fraction), int(size),
+                                         bool(pad_square), image, inside)
+        edges = tuple(edges)
     else:
+        # the mean pixel centre: the coordinates' sum is an exact integer, so this is the compiled loop's value
+        cx = float(np.add.reduce(ev["x"], dtype=np.float64)) / n + 0.5
+        cy = float(np.add.reduce(ev["y"], dtype=np.float64)) / n + 0.5
         edges, inside, image = _turned_pixels(ev, (cx, cy), c, s, fraction, size, pad_square)
     left, right, low, high = edges
     bw, bh, ou, ov, sx, sy = _turned_geometry(edges, size, pad_square)

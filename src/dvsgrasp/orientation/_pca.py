@@ -6,6 +6,8 @@ does not depend on the order of summation, and the compiled loop (dvsgrasp._acce
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .. import _accel
@@ -59,9 +61,10 @@ def _principal_axis(mx: float, my: float, sxx: float, syy: float, sxy: float
     """The angle, eigenvalues and mean of :func:`pca_axis` from the mean and the 2 × 2 covariance."""
     # closed form of the 2 × 2 symmetric eigenproblem
     half_tr = 0.5 * (sxx + syy)
-    disc = np.hypot(0.5 * (sxx - syy), sxy)
+    disc = float(np.hypot(0.5 * (sxx - syy), sxy))
     ev = np.array([half_tr + disc, max(half_tr - disc, 0.0)])
     # major-axis direction angle phi from +x: tan(2 phi) = 2 sxy / (sxx - syy); from +y CCW: theta = phi - 90
-    phi = 0.5 * np.degrees(np.arctan2(2.0 * sxy, sxx - syy))
+    # (scalars: math's atan2 and degrees are numpy's, without the cost of numpy scalars)
+    phi = 0.5 * math.degrees(math.atan2(2.0 * sxy, sxx - syy))
     angle = (phi - 90.0 + 90.0) % 180.0 - 90.0
     return float(angle), ev, (float(mx), float(my))

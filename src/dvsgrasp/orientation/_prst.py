@@ -490,4 +490,4 @@ def refine_peak(values: np.ndarray, i: int) -> float:
     den = y0 - 2.0 * y1 + y2
     if not den < 0.0:
         return 0.0
-    return float(np.clip(0.5 * (y0 - y2) / den, -0.5, 0.5))
+    return min(max(0.5 * (y0 - y2) / den, -0.5), 0.5)

@@ -14,6 +14,8 @@ __all__ = ["OrientationResult", "wrap_angle", "angle_error"]
 
 def wrap_angle(angle_deg: Any) -> Any:
     """Wrap an axis angle (degrees) into [−90, 90): an orientation is an axis, so it has period 180°."""
+    if isinstance(angle_deg, (float, int)):  # a scalar: Python's float modulo is numpy's, and far cheaper
+        return float((float(angle_deg) + 90.0) % 180.0 - 90.0)
     wrapped = (np.asarray(angle_deg, dtype=np.float64) + 90.0) % 180.0 - 90.0
     return float(wrapped) if wrapped.ndim == 0 else wrapped
 
