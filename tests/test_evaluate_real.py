@@ -52,6 +52,9 @@ def test_real_results_score_labelled_windows_only(labelled, tmp_path):
         assert o["accuracy_committed"] == pytest.approx(4 / 5)
         assert o["hand_accuracy"] == 1.0
         assert o["equivariance_pairs"] == 6 * 5 and o["equivariance"] >= 0.9
+        # the pairs whose turned window kept every event are among them
+        assert 0 <= o["equivariance_whole_pairs"] <= o["equivariance_pairs"]
+        assert o["equivariance_whole"] is None or 0.0 <= o["equivariance_whole"] <= 1.0
     assert res["overall"]["orientation"]["pca"]["n_labelled"] == 5
     assert f["labels"][5] is None and f["labels"][1] == pytest.approx(ANGLES[1] + 40)
     c = f["command"]
@@ -59,7 +62,7 @@ def test_real_results_score_labelled_windows_only(labelled, tmp_path):
     figures = write_real_report(res, tmp_path / "rep")
     assert figures == ["real_bar.png"] and (tmp_path / "rep" / "real_bar.png").is_file()
     md = (tmp_path / "rep" / "real.md").read_text()
-    assert "bar.aedat" in md and "80.00" in md and "equivariance" in md
+    assert "bar.aedat" in md and "80.00" in md and "equivariance" in md and "kept every event" in md
 
 
 def test_real_results_are_the_same_on_two_processes(labelled, tmp_path):

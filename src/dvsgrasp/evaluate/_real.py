@@ -106,7 +106,7 @@ def _file_results(item: dict[str, Any], model: Any, methods: Sequence[str], n_ev
     hands = {w.window: w.hand for w in labels.windows} if labels is not None else {}
     ba = BackgroundActivityFilter(rec.sensor_size)
     per: dict[str, list[tuple[float, bool]]] = {m: [] for m in methods}
-    equi = {m: [0, 0] for m in methods}  # [pairs, moved right]
+    equi = {m: [0, 0, 0, 0] for m in methods}  # [pairs, moved right, pairs turned whole, of those moved right]
     t_mid = []
     for k, w in count_windows(rec.events, n):
         used = ba(w)
@@ -117,10 +117,14 @@ def _file_results(item: dict[str, Any], model: Any, methods: Sequence[str], n_ev
             if not r.reliable:
                 continue
             for phi in angles:
-                rr = estimate_orientation(rotate_events(used, phi, rec.sensor_size), rec.sensor_size, method=m,
-                                          noise_filter=False)
+                turned = rotate_events(used, phi, rec.sensor_size)
+                rr = estimate_orientation(turned, rec.sensor_size, method=m, noise_filter=False)
+                moved = bool(rr.reliable and angle_error(rr.angle_deg, r.angle_deg + phi) <= TOLERANCE_DEG)
                 equi[m][0] += 1
-                equi[m][1] += bool(rr.reliable and angle_error(rr.angle_deg, r.angle_deg + phi) <= TOLERANCE_DEG)
+                equi[m][1] += moved
+                if len(turned) == len(used):  # no event turned off the sensor: the same object, turned
+                    equi[m][2] += 1
+                    equi[m][3] += moved
     n_windows = len(t_mid)
     res: dict[str, Any] = {
         "file": item["name"], "path": str(path), "label_file": item["label_file"], "format": rec.format,
@@ -136,7 +140,10 @@ def _file_results(item: dict[str, Any], model: Any, methods: Sequence[str], n_ev
     for m in methods:
         est = per[m]
         d: dict[str, Any] = {"equivariance": equi[m][1] / equi[m][0] if equi[m][0] else None,
-                             "equivariance_pairs": equi[m][0]}
+                             "equivariance_pairs": equi[m][0],
+                             # the pairs whose turned window kept every event (none left the sensor)
+                             "equivariance_whole": equi[m][3] / equi[m][2] if equi[m][2] else None,
+                             "equivariance_whole_pairs": equi[m][2]}
         # temporal consistency: consecutive committed windows (labelled ones where there are labels)
         keep = [k for k in range(n_windows) if est[k][1] and (not truth or k in truth)]
         pairs = [(a, b) for a, b in zip(keep, keep[1:]) if b == a + 1]
@@ -244,6 +251,11 @@ def real_results(
         pairs = sum(f["orientation"][m]["equivariance_pairs"] for f in files)
         good = sum((f["orientation"][m]["equivariance"] or 0) * f["orientation"][m]["equivariance_pairs"] for f in files)
         o["equivariance"] = good / pairs if pairs else None
+        whole = sum(f["orientation"][m]["equivariance_whole_pairs"] for f in files)
+        good_whole = sum((f["orientation"][m]["equivariance_whole"] or 0) * f["orientation"][m]["equivariance_whole_pairs"]
+                         for f in files)
+        o["equivariance_whole"] = good_whole / whole if whole else None
+        o["equivariance_whole_share"] = whole / pairs if pairs else None
         o["equivariance_min_file"] = min((f["orientation"][m]["equivariance"] for f in files
                                           if f["orientation"][m]["equivariance"] is not None), default=None)
         overall["orientation"][m] = o
@@ -307,6 +319,12 @@ def write_real_report(results: dict[str, Any], out_dir: str | os.PathLike[str]) 
     md.append(f"Equivariance: share of (window, software rotation by {', '.join(f'{a:+g}' for a in EQUIVARIANCE_ANGLES)}°) "
               f"pairs whose estimate moves by the rotation within ±{TOLERANCE_DEG:g}°. Jumps: share of consecutive "
               f"committed windows (labelled ones, where labelled) whose estimates differ by more than {JUMP_DEG:g}°.\n")
+    whole = [(m, results["overall"]["orientation"][m]) for m in methods]
+    md.append("Equivariance over the pairs whose turned window kept every event (none turned off the sensor, so the "
+              "same object turned): " + ", ".join(
+                  f"{_name(m)} {_pct(o.get('equivariance_whole'))} of {_pct(o.get('equivariance_whole_share'))} of the "
+                  "pairs" for m, o in whole) + " (every pair: " + ", ".join(
+                  f"{_name(m)} {_pct(o.get('equivariance'))}" for m, o in whole) + ").\n")
     head = ["recording", "format", "windows"] + [f"{_name(m)} {k}" for m in methods for k in ("equivariance", "jumps")] + [
         "command"]
     rows = []
