@@ -33,6 +33,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from ..events import compress_events
 from ..grasp._onnx import worker_model
 from ._tables import _md_table, _pct
 
@@ -59,7 +60,7 @@ def rotate_events(events: np.ndarray, angle_deg: float, sensor_size: tuple[int, 
     xr = np.rint(cx + c * (x - cx) - s * (y - cy))
     yr = np.rint(cy + s * (x - cx) + c * (y - cy))
     keep = (xr >= 0) & (xr < w) & (yr >= 0) & (yr < h)
-    out = events[keep].copy()
+    out = compress_events(events, keep)
     out["x"] = xr[keep]
     out["y"] = yr[keep]
     return out
