@@ -1,8 +1,11 @@
 /* dvsgrasp._caccel: optional compiled loops for the per-window hot spots (docs/pipeline.md, "Speed").
  *
  * Each function here is the plain loop of a step that numpy or scipy carries out elsewhere in dvsgrasp; that code
- * stays the reference and the fallback (dvsgrasp._accel chooses), and the tests compare the two on the same inputs. Plain C and the buffer protocol only: no numpy headers, so building needs nothing but a
- * C compiler and Python's headers, and the package installs without it (setup.py marks it optional).
+ * stays the reference and the fallback (dvsgrasp._accel chooses), and the tests compare the two on the same inputs.
+ * Each loop follows the numpy code's order of operations, so it gives the same floats (setup.py turns off fused
+ * multiply-add); PRST's float64 sums add the same exact products in another order and agree to about 1e-14.
+ * Plain C and the buffer protocol only: no numpy headers, so building needs nothing but a C compiler and Python's
+ * headers, and the package installs without it (setup.py marks it optional). After editing: pip install -e .
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
