@@ -2,11 +2,11 @@
 
 The loops of the window chain (docs/pipeline.md, "Speed"): the background-activity filter, the pipeline's check of
 a chunk, the object selection's dilation and connected components, the turned ROI frame, the PCA's moments, PRST's
-distance transform, frame centroid, reflection canvas, S(θ) sums and candidate checks, and the grasp input. The compiled loops are
-built by ``pip install`` where a C compiler is found (setup.py; nothing else is needed for them) and give the
-answers of the numpy and scipy code they stand in for, which stays the reference and the fallback: exactly, but for
-PRST's float64 sums, which add the same exact products in another order (they agree to about 1e-14); with them the
-run time imports no scipy. Set the environment variable ``DVSGRASP_ACCEL=0`` before importing dvsgrasp to run
+distance transform, frame centroid, reflection canvas, S(θ) sums and candidate checks, and the grasp input. The
+compiled loops are built by ``pip install`` where a C compiler is found (setup.py; nothing else is needed for them)
+and give the answers of the numpy and scipy code they stand in for, which stays the reference and the fallback:
+exactly, but for PRST's float64 sums, which add the same exact products in another order (they agree to about
+1e-14); with them the run time imports no scipy. Set the environment variable ``DVSGRASP_ACCEL=0`` before importing dvsgrasp to run
 numpy's, or call :func:`use` (the tests compare both). ``dvsgrasp bench`` says which ran.
 """
 
@@ -25,12 +25,13 @@ except ImportError:  # no compiler at install time: numpy's loops
     _compiled = None
 if sys.byteorder != "little":  # the loops read EVENT_DTYPE's little-endian fields as native integers
     _compiled = None
-#: The compiled functions this version of the package calls: an older in-place build that lacks one is not used.
-FUNCTIONS = ("ba_filter", "label8", "sqdist", "grasp_frame", "turned_roi", "moments", "valid_events",
-             "fired_dilated", "symmetry_sums",
-             "mirror_checks", "occupancy_sums",
-             "reflector_canvas")
-if _compiled is not None and not all(hasattr(_compiled, f) for f in FUNCTIONS):
+#: The compiled functions this version of the package calls, and the version of their arguments (``VERSION`` in
+#: the C source): an older in-place build that lacks one, or whose arguments differ, is not used.
+FUNCTIONS = ("ba_filter", "valid_events", "fired_dilated", "label8", "turned_roi", "moments", "sqdist",
+             "occupancy_sums", "reflector_canvas", "symmetry_sums", "mirror_checks", "grasp_frame")
+VERSION = 2
+if _compiled is not None and (getattr(_compiled, "VERSION", 1) != VERSION
+                              or not all(hasattr(_compiled, f) for f in FUNCTIONS)):
     _compiled = None
 
 #: The largest frame side (pixels) the compiled frame loops take; a larger frame runs numpy's loops.

@@ -1164,4 +1164,14 @@ static struct PyModuleDef module = {
     PyModuleDef_HEAD_INIT, "_caccel", "Optional compiled loops of dvsgrasp.", -1, methods, NULL, NULL, NULL, NULL,
 };
 
-PyMODINIT_FUNC PyInit__caccel(void) { return PyModule_Create(&module); }
+/* Raised whenever a function's arguments change, so that dvsgrasp._accel never calls a stale in-place build. */
+#define CACCEL_VERSION 2
+
+PyMODINIT_FUNC PyInit__caccel(void) {
+    PyObject *m = PyModule_Create(&module);
+    if (m != NULL && PyModule_AddIntConstant(m, "VERSION", CACCEL_VERSION) < 0) {
+        Py_DECREF(m);
+        return NULL;
+    }
+    return m;
+}

@@ -45,9 +45,10 @@ def event_pca(events: np.ndarray, mask: np.ndarray | None = None) -> tuple[float
         m = b"" if mask is None else np.ascontiguousarray(mask, dtype=bool).view(np.uint8)
         n, sx, sy, sxx, syy, sxy = fast.moments(*_accel.records(events, "x", "y"), m)
     else:
-        sel = events if mask is None else events[mask]
-        x, y = sel["x"].astype(np.int64), sel["y"].astype(np.int64)
-        n, sx, sy = len(sel), int(x.sum()), int(y.sum())
+        x, y = events["x"].astype(np.int64), events["y"].astype(np.int64)
+        if mask is not None:
+            x, y = x[mask], y[mask]
+        n, sx, sy = len(x), int(x.sum()), int(y.sum())
         sxx, syy, sxy = int(x @ x), int(y @ y), int(x @ y)
     if n < 2:
         return float("nan"), np.full(2, np.nan), (float("nan"), float("nan"))
