@@ -72,3 +72,21 @@ def test_pinch_first_decides_pinch_where_its_head_says_yes_and_else_as_applicabl
     assert not (b == GRASPS.index("power")).any()  # as applicable: power is never the answer
     # the fuser's evidence reads the same probabilities as the applicable rule's
     assert np.array_equal(decision_module.rule_scores(s, "pinch_first"), decision_module.rule_scores(s, "applicable"))
+
+
+def test_one_rows_decision_is_the_arrays_decision():
+    # the pipeline's single-row path (Python floats) gives what the array path gives, ties and every rule included
+    import numpy as np
+
+    from dvsgrasp.grasp import DECISION_RULES, decide
+
+    rng = np.random.default_rng(0)
+    rows = np.concatenate([rng.random((300, 3)), np.round(rng.random((300, 3)) * 4) / 4,  # many exact ties
+                           [[0.5, 0.5, 0.5], [0.0, 0.0, 0.0], [1.0, 0.5, 1.0], [0.2, 0.5, 0.1]]])
+    for rule in DECISION_RULES:
+        many_idx, many_p = decide(rows, rule)
+        for k, row in enumerate(rows):
+            idx, p = decide(row, rule)
+            assert idx.shape == p.shape == () and idx.dtype == many_idx.dtype and p.dtype == np.float64
+            assert (int(idx), float(p)) == (int(many_idx[k]), float(many_p[k]))
+            assert (int(decide(list(row), rule)[0]), float(decide(tuple(row), rule)[1])) == (int(idx), float(p))

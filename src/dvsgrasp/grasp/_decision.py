@@ -27,6 +27,8 @@ Rules (:data:`DECISION_RULES`):
 
 from __future__ import annotations
 
+import math
+
 from typing import Any
 
 import numpy as np
@@ -76,6 +78,9 @@ def decide(scores: Any, rule: str = "argmax") -> tuple[np.ndarray, np.ndarray]:
     >>> decide([0.1, 0.8, 0.99], "pinch_first")      # the pinch head says yes: pinch, although tripod is likelier
     (array(1), array(0.8))
     """
+    one = _one_row(scores) if rule in DECISION_RULES else None
+    if one is not None:  # one window's three scores (the pipeline's case): the same decision on Python floats
+        return _decide_one(one, rule)
     s2, single = _rows(scores)
     r = rule_scores(s2, rule)
     if rule == "argmax":
@@ -88,6 +93,33 @@ def decide(scores: Any, rule: str = "argmax") -> tuple[np.ndarray, np.ndarray]:
     if single:
         return np.asarray(idx[0]), np.asarray(p[0])
     return idx, p
+
+
+def _one_row(scores: Any) -> list[float] | None:
+    """The three scores of a single row as Python floats, or None (several rows, another width, a NaN)."""
+    if isinstance(scores, np.ndarray):
+        if scores.shape != (len(GRASPS),):
+            return None
+    elif not (isinstance(scores, (list, tuple)) and len(scores) == len(GRASPS)):
+        return None
+    try:
+        row = [float(v) for v in scores]
+    except (TypeError, ValueError):
+        return None
+    return row if all(math.isfinite(v) for v in row) else None
+
+
+def _decide_one(row: list[float], rule: str) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`decide` for one finite row, step by step as the array code does it."""
+    r = list(row)
+    if rule == "argmax":
+        idx = max(range(len(r)), key=lambda i: (r[i], -i))  # the first of equal maxima, as numpy.argmax
+    else:
+        r[_TRIPOD] = max(r[_TRIPOD], r[_POWER])  # rule_scores: tripod is applicable wherever power is
+        idx = _PINCH if r[_PINCH] > r[_TRIPOD] else _TRIPOD
+        if rule == "pinch_first" and r[_PINCH] >= PINCH_FIRST_AT:
+            idx = _PINCH
+    return np.asarray(idx), np.asarray(r[idx])
 
 
 def _rows(scores: Any) -> tuple[np.ndarray, bool]:
