@@ -14,8 +14,9 @@ from __future__ import annotations
 
 import os
 import sys
+from contextlib import contextmanager
 from types import ModuleType
-from typing import Any
+from typing import Any, Iterator
 
 import numpy as np
 
@@ -66,3 +67,16 @@ def records(events: np.ndarray, *fields: str) -> tuple[Any, ...]:
     ev = np.ascontiguousarray(events)
     f = ev.dtype.fields
     return (ev, ev.dtype.itemsize, *(f[name][1] for name in fields))
+
+
+@contextmanager
+def naming_off_sensor(events: np.ndarray, sensor_size: tuple[int, int], what: str) -> Iterator[None]:
+    """Around a compiled call that checks the coordinates as it reads them: where it refuses an event off the
+    sensor (ValueError), the error says which (:func:`dvsgrasp.events.check_within_sensor`'s CorruptDataError)."""
+    try:
+        yield
+    except ValueError:
+        from .events import check_within_sensor
+
+        check_within_sensor(events, sensor_size, what)
+        raise

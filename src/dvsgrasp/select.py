@@ -130,11 +130,8 @@ def _components(events: np.ndarray, sensor_size: tuple[int, int], grow: int
     fast = _accel.compiled()
     if fast is not None:  # the fired pixels and their dilation in one compiled pass (dvsgrasp._accel)
         fired = np.empty((h, w), dtype=bool)
-        try:
+        with _accel.naming_off_sensor(events, (w, h), "select_object"):
             fast.fired_dilated(*_accel.records(events, "x", "y"), w, h, max(int(grow), 0), fired)
-        except ValueError:
-            check_within_sensor(events, (w, h), "select_object")  # names the event
-            raise
     else:
         check_within_sensor(events, (w, h), "select_object")
         fired = np.zeros((h, w), dtype=bool)

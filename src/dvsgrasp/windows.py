@@ -29,7 +29,7 @@ from typing import Any, Iterator
 import numpy as np
 
 from . import _accel
-from .events import check_events, check_within_sensor, compress_events
+from .events import check_events, compress_events
 
 __all__ = [
     "count_windows",
@@ -212,12 +212,9 @@ class BackgroundActivityFilter:
         if fast is not None:  # the per-event loop itself, compiled (dvsgrasp._accel): the same answer
             keep = np.empty(n, dtype=bool)
             # a support time beyond int64 passes every event either way
-            try:
+            with _accel.naming_off_sensor(events, self.sensor_size, "BackgroundActivityFilter"):
                 fast.ba_filter(*_accel.records(events, "t", "x", "y"), self._support, self._w2,
                                min(self.support_us(events), 2**63 - 1), keep)
-            except ValueError:
-                check_within_sensor(events, self.sensor_size, "BackgroundActivityFilter")  # names the event
-                raise
             return keep
         t = events["t"]
         pix = (events["y"].astype(np.int32) + 1) * self._w2 + events["x"] + 1

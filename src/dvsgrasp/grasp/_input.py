@@ -30,7 +30,7 @@ from typing import Iterable
 import numpy as np
 
 from .. import _accel
-from ..events import check_events, check_within_sensor
+from ..events import check_events
 
 __all__ = ["grasp_input", "grasp_inputs", "INPUT_SIZE"]
 
@@ -103,9 +103,10 @@ def grasp_input(
         ``roi_fraction`` is not in (0, 1].
     """
     fast = _accel.compiled()
-    # the compiled loop checks the coordinates as it reads them (the message, naming the event, comes from numpy)
-    check_events(events, sensor_size, what="grasp_input",
-                 within_sensor=fast is None or size > _accel.MAX_FRAME or not np.isfinite(angle_deg))
+    if fast is not None and (size > _accel.MAX_FRAME or not np.isfinite(angle_deg)):
+        fast = None  # beyond the compiled loop's frames: numpy's
+    # the compiled loop checks the coordinates as it reads them
+    check_events(events, sensor_size, what="grasp_input", within_sensor=fast is None)
     if size < 2:
         raise ValueError(f"size must be at least 2, got {size}")
     if not 0.0 < roi_fraction <= 1.0:
@@ -118,14 +119,10 @@ def grasp_input(
     width, height = sensor_size
     th = np.deg2rad(float(angle_deg))
     c, s = np.cos(th), np.sin(th)
-    if fast is not None and size <= _accel.MAX_FRAME and np.isfinite(th):  # steps 1-5 compiled (dvsgrasp._accel),
-        # in the order of operations below: the same frame
-        try:
+    if fast is not None:  # steps 1-5 compiled (dvsgrasp._accel), in the order of operations below: the same frame
+        with _accel.naming_off_sensor(events, sensor_size, "grasp_input"):
             fast.grasp_frame(*_accel.records(events, "x", "y"), int(width), int(height), float(c), float(s),
                              float(roi_fraction), scale == "roi", float(max(width, height)), int(size), frame)
-        except ValueError:
-            check_within_sensor(events, sensor_size, "grasp_input")  # names the event
-            raise
         return frame
     x = events["x"].astype(np.float64)
     y = events["y"].astype(np.float64)
