@@ -247,6 +247,47 @@ def test_the_compiled_event_pca_equals_numpys(seed, n, kind, masked):
 
 
 @_PROPERTY
+@given(st.integers(0, 2**32 - 1), st.integers(0, 4), st.floats(0.2, 3.0))
+def test_the_compiled_selection_tells_edges_across_the_view_as_numpys(seed, n_lines, spread):
+    # a blob and straight edges reaching the border on two sides, as thin or as wide as `spread`: the check of
+    # each edge (its spread across its axis) runs on the candidates' exact moments in both implementations
+    from dvsgrasp.events import make_events
+    from dvsgrasp.select import select_object
+
+    rng = np.random.default_rng(seed)
+    xs = [rng.normal(64, 6, 600)]
+    ys = [rng.normal(64, 6, 600)]
+    for _ in range(n_lines):
+        a = rng.uniform(0, np.pi)
+        s = rng.uniform(-100, 100, 300)
+        off = rng.uniform(-50, 50)
+        xs.append(64 + s * np.cos(a) - off * np.sin(a) + rng.normal(0, spread, 300))
+        ys.append(64 + s * np.sin(a) + off * np.cos(a) + rng.normal(0, spread, 300))
+    x, y = np.concatenate(xs), np.concatenate(ys)
+    keep = (x >= 0) & (x < 128) & (y >= 0) & (y < 128)
+    ev = make_events(np.arange(keep.sum()), np.floor(x[keep]).astype(int), np.floor(y[keep]).astype(int),
+                     np.ones(keep.sum(), dtype=int))
+    a, b = _on_both(lambda: select_object(ev, (128, 128)))
+    assert np.array_equal(a.mask, b.mask) and (a.n_components, a.n_kept, a.coverage) == (b.n_components, b.n_kept,
+                                                                                       b.coverage)
+
+
+@_PROPERTY
+@given(st.integers(0, 2**32 - 1), st.integers(1, 3000), st.integers(0, 3), st.lists(st.floats(-90, 90), min_size=1,
+                                                                                  max_size=6))
+def test_the_compiled_extent_ratios_equal_numpys(seed, n, kind, angles):
+    from dvsgrasp.orientation import _extent_ratios
+
+    w = _windows_to_compare(seed, n, kind)[:n]
+    x, y = w["x"].astype(np.float64), w["y"].astype(np.float64)
+    if kind == 3 and seed % 2:  # few distinct values on a line: ties at the order statistics, a zero width
+        x = np.floor(y / 16.0)
+        y = x * 2.0
+    a, b = _on_both(lambda: _extent_ratios(x, y, np.array(angles)))
+    assert np.array_equal(a, b)
+
+
+@_PROPERTY
 @given(st.integers(0, 2**32 - 1), st.integers(0, 400), st.lists(st.integers(1, 150), min_size=1, max_size=4))
 def test_the_compiled_check_of_a_chunk_equals_numpys(seed, n, cuts):
     from types import SimpleNamespace

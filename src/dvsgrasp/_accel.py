@@ -2,7 +2,8 @@
 
 The loops of the window chain (docs/pipeline.md, "Speed"): the background-activity filter, the pipeline's check of
 a chunk, the object selection's dilation and connected components, the turned ROI frame, the PCA's moments, PRST's
-distance transform, frame centroid, reflection canvas, S(θ) sums and candidate checks, and the grasp input. The
+distance transform, frame centroid, reflection canvas, S(θ) sums and candidate checks, ``combined``'s extent
+ratios, and the grasp input. The
 compiled loops are built by ``pip install`` where a C compiler is found (setup.py; nothing else is needed for them)
 and give the answers of the numpy and scipy code they stand in for, which stays the reference and the fallback:
 exactly, but for PRST's float64 sums, which add the same exact products in another order (they agree to about
@@ -29,7 +30,7 @@ if sys.byteorder != "little":  # the loops read EVENT_DTYPE's little-endian fiel
 #: The compiled functions this version of the package calls, and the version of their arguments (``VERSION`` in
 #: the C source): an older in-place build that lacks one, or whose arguments differ, is not used.
 FUNCTIONS = ("ba_filter", "valid_events", "fired_dilated", "label8", "turned_roi", "moments", "sqdist",
-             "occupancy_sums", "reflector_canvas", "symmetry_sums", "mirror_checks", "grasp_frame")
+             "occupancy_sums", "reflector_canvas", "symmetry_sums", "mirror_checks", "extent_ratios", "grasp_frame")
 VERSION = 2
 if _compiled is not None and (getattr(_compiled, "VERSION", 1) != VERSION
                               or not all(hasattr(_compiled, f) for f in FUNCTIONS)):

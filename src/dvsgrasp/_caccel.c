@@ -775,6 +775,90 @@ done:
     return result;
 }
 
+/* The order statistics i and i + 1 (i + 1 capped at n - 1) counted from the bottom, through order_pair on the
+ * negated values (exact), so that a low quantile also finds them with a small heap. Negates a in place. */
+static void order_pair_low(double *a, Py_ssize_t n, Py_ssize_t i, double *vi, double *vj) {
+    for (Py_ssize_t j = 0; j < n; j++) a[j] = -a[j];
+    if (i + 1 >= n) { /* the top itself: both are the largest value, the smallest of the negated */
+        double m = a[0];
+        for (Py_ssize_t j = 1; j < n; j++)
+            if (a[j] < m) m = a[j];
+        *vi = *vj = -m;
+        return;
+    }
+    double u, w; /* the negated values' order statistics n - 2 - i and n - 1 - i */
+    order_pair(a, n, n - 2 - i, &u, &w);
+    *vi = -w;
+    *vj = -u;
+}
+
+/* numpy's linear quantile q from the order statistics at floor((n - 1) q) and the next, with numpy's _lerp
+ * (dvsgrasp.orientation._percentiles_2_98): the same float. */
+static double lerp_quantile(double *a, Py_ssize_t n, double q, int low) {
+    double h = (double)(n - 1) * q;
+    Py_ssize_t k = (Py_ssize_t)floor(h);
+    double t = h - (double)k, lo, hi;
+    if (low) order_pair_low(a, n, k, &lo, &hi);
+    else order_pair(a, n, k, &lo, &hi);
+    double d = hi - lo;
+    return t >= 0.5 ? hi - d * (1.0 - t) : lo + d * t;
+}
+
+/* extent_ratios(x, y, c, s, out)
+ *
+ * dvsgrasp.orientation._extent_ratios: for each axis j (cosine c[j], sine s[j], float64), the points' (x, y,
+ * float64, n >= 1) length along the axis, -s x + c y, over their width across it, c x + s y, each the 98th minus
+ * the 2nd percentile (numpy's linear rule), the width at least 1e-9; written to out[j] (float64). The numpy
+ * code's products and sums, without fused multiply-adds, so the same floats. */
+static PyObject *extent_ratios(PyObject *self, PyObject *args) {
+    (void)self;
+    Py_buffer bx, by, bc, bs, bo;
+    if (!PyArg_ParseTuple(args, "y*y*y*y*w*", &bx, &by, &bc, &bs, &bo)) return NULL;
+    PyObject *result = NULL;
+    double *buf = NULL;
+    Py_ssize_t n = bx.len / (Py_ssize_t)sizeof(double), k = bc.len / (Py_ssize_t)sizeof(double);
+    if (n < 1 || by.len != bx.len || bs.len != bc.len || bo.len != bc.len) {
+        PyErr_SetString(PyExc_ValueError, "extent_ratios: inconsistent buffers");
+        goto done;
+    }
+    buf = (double *)PyMem_Malloc((size_t)n * sizeof(double));
+    if (buf == NULL) {
+        PyErr_NoMemory();
+        goto done;
+    }
+    {
+        const double *x = (const double *)bx.buf, *y = (const double *)by.buf;
+        const double *cc = (const double *)bc.buf, *ss = (const double *)bs.buf;
+        double *out = (double *)bo.buf;
+        for (Py_ssize_t j = 0; j < k; j++) {
+            double c = cc[j], s = ss[j], span[2];
+            for (int side = 0; side < 2; side++) {
+                /* along: (-s) x + c y; across: c x + s y (np.outer's products, then their sum) */
+                double ax = side == 0 ? -s : c, ay = side == 0 ? c : s;
+                for (Py_ssize_t i = 0; i < n; i++) {
+                    double p = ax * x[i];
+                    double q = ay * y[i];
+                    buf[i] = p + q;
+                }
+                double hi = lerp_quantile(buf, n, 0.98, 0);
+                double lo = lerp_quantile(buf, n, 0.02, 1); /* buf's values are the same multiset, negated after */
+                span[side] = hi - lo;
+            }
+            out[j] = span[0] / (span[1] > 1e-9 ? span[1] : 1e-9);
+        }
+        Py_INCREF(Py_None);
+        result = Py_None;
+    }
+done:
+    PyMem_Free(buf);
+    PyBuffer_Release(&bx);
+    PyBuffer_Release(&by);
+    PyBuffer_Release(&bc);
+    PyBuffer_Release(&bs);
+    PyBuffer_Release(&bo);
+    return result;
+}
+
 /* valid_events(events, itemsize, off_t, off_x, off_y, off_p, w, h, last_t, ok) -> latest
  *
  * dvsgrasp.Pipeline's check of a chunk: an event is kept (its byte in `ok` set) when it lies on the w x h sensor,
@@ -921,26 +1005,31 @@ static PyObject *symmetry_sums(PyObject *self, PyObject *args) {
             j[i] = inv ? C[I[i]] : 0.0;
             den += f[i] * f[i];
         }
-        for (Py_ssize_t i = 0; i < nh * nd; i++)
-            if (M[i] < 0 || M[i] >= nc) {
-                PyErr_SetString(PyExc_ValueError, "symmetry_sums: an index lies off the canvas");
-                goto done;
-            }
         for (Py_ssize_t a = 0; a < nh; a++) {
             const Py_ssize_t *row = M + a * nd;
-            /* four partial sums each: the additions are not one chain waiting on the last */
+            /* four partial sums each: the additions are not one chain waiting on the last. The indices are checked
+             * as they are read (one pass over the tables, not two); the unsigned compare also catches a negative */
             double sf[4] = {0.0, 0.0, 0.0, 0.0}, sj[4] = {0.0, 0.0, 0.0, 0.0};
+            size_t bad = 0;
             Py_ssize_t i = 0;
             for (; i + 4 <= nd; i += 4)
                 for (int q = 0; q < 4; q++) {
-                    const double g = C[row[i + q]];
+                    const size_t r = (size_t)row[i + q];
+                    bad |= r >= (size_t)nc;
+                    const double g = C[r < (size_t)nc ? r : 0];
                     sf[q] += g * f[i + q];
                     sj[q] += g * j[i + q];
                 }
             for (; i < nd; i++) {
-                const double g = C[row[i]];
+                const size_t r = (size_t)row[i];
+                bad |= r >= (size_t)nc;
+                const double g = C[r < (size_t)nc ? r : 0];
                 sf[0] += g * f[i];
                 sj[0] += g * j[i];
+            }
+            if (bad) {
+                PyErr_SetString(PyExc_ValueError, "symmetry_sums: an index lies off the canvas");
+                goto done;
             }
             O[a] = ((sf[0] + sf[1]) + (sf[2] + sf[3])) / den;
             if (inv) O[nh + a] = ((sj[0] + sj[1]) + (sj[2] + sj[3])) / den;
@@ -1155,6 +1244,7 @@ static PyMethodDef methods[] = {
     {"occupancy_sums", occupancy_sums, METH_VARARGS, "A frame's event pixels and their centres' sums (the C source)."},
     {"reflector_canvas", reflector_canvas, METH_VARARGS, "PRST's extended I_s on its canvas (see the C source)."},
     {"moments", moments, METH_VARARGS, "Exact integer moments of event coordinates (see the C source)."},
+    {"extent_ratios", extent_ratios, METH_VARARGS, "Length over width along axes, 2nd-98th percentile (see the C source)."},
     {"valid_events", valid_events, METH_VARARGS, "The pipeline's check of a chunk of events (see the C source)."},
     {"fired_dilated", fired_dilated, METH_VARARGS, "The selection's dilated mask of fired pixels (see the C source)."},
     {NULL, NULL, 0, NULL},

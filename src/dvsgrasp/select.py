@@ -178,16 +178,23 @@ def _lines_across(events: np.ndarray, per_event: np.ndarray, counts: np.ndarray,
     cand = np.flatnonzero(touches >= 2)
     if len(cand) == 0:
         return line
-    x = events["x"].astype(np.float64)
-    y = events["y"].astype(np.float64)
-    c = np.maximum(counts, 1).astype(np.float64)
-    mx = np.bincount(per_event, weights=x, minlength=n) / c
-    my = np.bincount(per_event, weights=y, minlength=n) / c
-    sxx = np.bincount(per_event, weights=x * x, minlength=n) / c - mx**2
-    syy = np.bincount(per_event, weights=y * y, minlength=n) / c - my**2
-    sxy = np.bincount(per_event, weights=x * y, minlength=n) / c - mx * my
+    # the candidates' coordinate sums: exact integers either way (float64 holds every one of them), so the
+    # compiled moments of each candidate and numpy's weighted counts over all components give the same floats
+    fast = _accel.compiled()
+    if fast is not None:
+        ev = _accel.records(events, "x", "y")
+        sums = np.array([fast.moments(*ev, (per_event == j).view(np.uint8))[1:] for j in cand], dtype=np.float64).T
+    else:
+        x = events["x"].astype(np.float64)
+        y = events["y"].astype(np.float64)
+        sums = np.array([np.bincount(per_event, weights=wt, minlength=n)[cand] for wt in (x, y, x * x, y * y, x * y)])
+    c = np.maximum(counts[cand], 1).astype(np.float64)
+    mx, my = sums[0] / c, sums[1] / c
+    sxx = sums[2] / c - mx**2
+    syy = sums[3] / c - my**2
+    sxy = sums[4] / c - mx * my
     minor = 0.5 * (sxx + syy) - np.sqrt(np.maximum(0.25 * (sxx - syy) ** 2 + sxy**2, 0.0))
-    line[cand] = np.sqrt(np.maximum(minor[cand], 0.0)) < max_std
+    line[cand] = np.sqrt(np.maximum(minor, 0.0)) < max_std
     return line
 
 

@@ -32,10 +32,12 @@ is an axis, so errors are circular mod 180° (:func:`angle_error`).
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from functools import partial
 from typing import Any, Callable
 
 import numpy as np
 
+from .. import _accel
 from ..events import Recording, check_events, compress_events, make_events  # noqa: F401 (make_events: the doctest)
 from ..roi import DEFAULT_ROI_FRACTION, DEFAULT_ROI_SIZE, roi_frame
 from ..windows import BackgroundActivityFilter, background_activity_filter
@@ -247,7 +249,8 @@ def estimate_orientation(
     if len(ev) == 0:
         return _unreliable(method, n_events, "no event passed the noise filter")
     x, y = ev["x"], ev["y"]
-    if (x == x[0]).all() and (y == y[0]).all():
+    # every event in one pixel: the first and last event's pixels tell most windows apart without a pass
+    if x[0] == x[-1] and y[0] == y[-1] and (x == x[0]).all() and (y == y[0]).all():
         return _unreliable(method, n_events, "every event in one pixel", n_used=len(ev))
     return entry.estimate(ev, tuple(sensor_size), n_events, **options)
 
@@ -317,15 +320,17 @@ def _pca(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **options:
     )
 
 
-def _prst(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **options: Any) -> OrientationResult:
-    """PRST+NDIST with our additions (the option defaults)."""
+def _prst(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, *, method: str = "prst",
+          selected_share: float = _NAN, **options: Any) -> OrientationResult:
+    """PRST+NDIST with our additions (the option defaults); ``method`` and ``selected_share`` name the result for
+    the methods built on it (one result built per window, not one and a copy)."""
     o = {**_PRST_DEFAULTS, **options}
     roi, n_used, pca_angle, eig, mean, reason = _roi_and_pca(ev, o)
     sigma, n_axes, mirror_step, candidates = o["sigma"], o["n_axes"], o["mirror_step"], o["candidates"]
     image = roi.image
     if np.count_nonzero(image) < 2:
-        return _unreliable("prst", n_events, "fewer than two event pixels in the frame", n_used=n_used, roi=roi,
-                           eigenvalues=eig)
+        return _unreliable(method, n_events, "fewer than two event pixels in the frame", n_used=n_used, roi=roi,
+                           eigenvalues=eig, selected_share=selected_share)
     smoothed = smooth(image, sigma)
     centroid = frame_centroid(image)
     axes, sym, reflector = symmetry_curve(smoothed, centroid, n_axes, sigma, o["margin"], o["stride"])
@@ -383,7 +388,7 @@ def _prst(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **options
     return OrientationResult(
         angle_deg=wrap_angle(angle),
         reliable=not reason,
-        method="prst",
+        method=method,
         reason=reason,
         n_events=n_events,
         n_used=n_used,
@@ -398,17 +403,23 @@ def _prst(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **options
         peak_symmetry=peak,
         roi=roi,
         smoothed=smoothed,
-        mirror=mirrors[j] if mirror_step == 1 else smoothed * reflector.reflect_axes(cand[j : j + 1])[0],
+        _mirror=mirrors[j] if mirror_step == 1 else partial(_mirror_matrix, smoothed, reflector, cand[j : j + 1]),
         centroid=centre,
         eigenvalues=eig,
         pca_deg=pca_angle,
         elongation=_elongation(eig),
+        selected_share=selected_share,
     )
+
+
+def _mirror_matrix(smoothed: np.ndarray, reflector: Any, axis: np.ndarray) -> np.ndarray:
+    """``W_k = I_s ∘ Γ(I_s)`` on the whole frame for one grid axis (``OrientationResult.mirror``)."""
+    return smoothed * reflector.reflect_axes(axis)[0]
 
 
 def _paper(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **options: Any) -> OrientationResult:
     """PRST+NDIST as the paper writes it (:data:`PAPER_OPTIONS` over any options given)."""
-    return replace(_prst(ev, sensor_size, n_events, **{**options, **PAPER_OPTIONS}), method="paper")
+    return _prst(ev, sensor_size, n_events, method="paper", **{**options, **PAPER_OPTIONS})
 
 
 #: Two candidates' W_D within this relative difference are a tie (to rounding: the float64 sums agree to about
@@ -441,6 +452,12 @@ def _extent_ratios(x: np.ndarray, y: np.ndarray, angles_deg: np.ndarray) -> np.n
     """Per axis: the points' length along it over their width across it (2nd to 98th percentile of each)."""
     t = np.radians(np.asarray(angles_deg, dtype=np.float64))
     c, s = np.cos(t), np.sin(t)
+    fast = _accel.compiled()
+    if fast is not None and len(x):  # compiled (dvsgrasp._accel): the same products and order statistics
+        out = np.empty(len(t))
+        fast.extent_ratios(np.ascontiguousarray(x, dtype=np.float64), np.ascontiguousarray(y, dtype=np.float64),
+                           c, s, out)
+        return out
     proj = np.concatenate([np.outer(-s, x) + np.outer(c, y), np.outer(c, x) + np.outer(s, y)])  # along; across
     lo, hi = _percentiles_2_98(proj)
     span = hi - lo
@@ -474,7 +491,7 @@ def _combined(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **opt
         used = ev if kept == len(ev) or kept < MIN_SELECTED else compress_events(ev, sel.mask)
     else:  # the caller (the window chain) has selected the object's events already
         share, used = float("nan"), ev
-    r = _prst(used, sensor_size, n_events, **{"frame": "principal", **options})
+    r = _prst(used, sensor_size, n_events, method="combined", selected_share=share, **{"frame": "principal", **options})
     if r.reliable and len(r.candidates_deg) > 1:
         idx = np.searchsorted(r.axes_deg, r.candidates_deg)  # the axes are sorted; the candidates are among them
         s = r.symmetry[idx]
@@ -490,12 +507,10 @@ def _combined(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **opt
                 angle = grid + (refine_peak(r.symmetry, int(idx[j])) * (180.0 / len(r.axes_deg)) if options.get("refine", True)
                                 else 0.0)
                 r = replace(r, angle_deg=wrap_angle(angle), chosen=j, grid_angle_deg=grid,
-                            peak_symmetry=float(s[j]), mirror=None)
-    reason = r.reason
-    if not reason and r.elongation >= ELONGATED and angle_error(r.angle_deg, r.pca_deg) > 10.0:
-        reason = (f"the symmetry axis ({r.angle_deg:+.1f}°) and the long axis ({r.pca_deg:+.1f}°) of an elongated "
-                  "object disagree")
-    r = replace(r, method="combined", reliable=not reason, reason=reason, selected_share=share)
+                            peak_symmetry=float(s[j]), _mirror=None)
+    if not r.reason and r.elongation >= ELONGATED and angle_error(r.angle_deg, r.pca_deg) > 10.0:
+        r = replace(r, reliable=False, reason=(f"the symmetry axis ({r.angle_deg:+.1f}°) and the long axis "
+                                               f"({r.pca_deg:+.1f}°) of an elongated object disagree"))
     if options.get("edges", False) and r.roi is not None and np.isfinite(r.angle_deg):
         # last, the straight edges along the axis set it where both sides have one (._edges: a box turned in
         # depth), on all the object's events: the 98 % box, turned to a parallelogram's diagonal, clips the long
