@@ -15,9 +15,8 @@ from __future__ import annotations
 
 import os
 import sys
-from contextlib import contextmanager
 from types import ModuleType
-from typing import Any, Iterator
+from typing import Any
 
 import numpy as np
 
@@ -70,14 +69,24 @@ def records(events: np.ndarray, *fields: str) -> tuple[Any, ...]:
     return (ev, ev.dtype.itemsize, *(f[name][1] for name in fields))
 
 
-@contextmanager
-def naming_off_sensor(events: np.ndarray, sensor_size: tuple[int, int], what: str) -> Iterator[None]:
+class naming_off_sensor:
     """Around a compiled call that checks the coordinates as it reads them: where it refuses an event off the
-    sensor (ValueError), the error says which (:func:`dvsgrasp.events.check_within_sensor`'s CorruptDataError)."""
-    try:
-        yield
-    except ValueError:
-        from .events import check_within_sensor
+    sensor (ValueError), the error says which (:func:`dvsgrasp.events.check_within_sensor`'s CorruptDataError).
 
-        check_within_sensor(events, sensor_size, what)
-        raise
+    A class, not a ``contextlib.contextmanager``: it runs once per window on the hot path, and a generator costs
+    microseconds to make."""
+
+    __slots__ = ("events", "sensor_size", "what")
+
+    def __init__(self, events: np.ndarray, sensor_size: tuple[int, int], what: str) -> None:
+        self.events, self.sensor_size, self.what = events, sensor_size, what
+
+    def __enter__(self) -> None:
+        return None
+
+    def __exit__(self, kind: Any, error: Any, tb: Any) -> bool:
+        if kind is not None and issubclass(kind, ValueError):
+            from .events import check_within_sensor
+
+            check_within_sensor(self.events, self.sensor_size, self.what)  # raises the named error where it applies
+        return False  # the compiled call's own error otherwise

@@ -132,7 +132,7 @@ class WindowChain:
         true axis; the orientation is still estimated and reported). ``always_input``: build the grasp input also
         where the orientation is unreliable, from its best guess (a data set keeps every window)."""
         sel = select_object(used, self.sensor_size, max_coverage=self.max_coverage)
-        n_kept = int(sel.mask.sum())
+        n_kept = int(np.count_nonzero(sel.mask))
         kept = sel.mask if MIN_SELECTED <= n_kept else np.ones(len(used), dtype=bool)
         events = used if kept.all() else compress_events(used, kept)
         if not sel.found:

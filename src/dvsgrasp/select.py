@@ -139,7 +139,7 @@ def _components(events: np.ndarray, sensor_size: tuple[int, int], grow: int
         if grow > 0:
             fired = _dilate(fired, grow)
     lab, boxes = _label(fired)
-    per_event = lab[y, x]
+    per_event = lab.ravel().take(y * w + x)  # lab[y, x], by flat index: a third of the time
     counts = np.bincount(per_event, minlength=len(boxes) + 1)
     counts[0] = 0
     return per_event, counts, lab, boxes
@@ -268,4 +268,5 @@ def select_object(
     reason = ""
     if coverage > max_coverage:
         reason = f"no single object in view: events cover {coverage:.0%} of it (> {max_coverage:.0%})"
-    return Selection(mask, float(mask.mean()), int(n_lab), int(keep.sum()), coverage, reason)
+    # the share as a count over n: mean()'s float64 sum of 0s and 1s is this exact count, and 5 µs slower
+    return Selection(mask, np.count_nonzero(mask) / n, int(n_lab), int(np.count_nonzero(keep)), coverage, reason)
