@@ -12,7 +12,8 @@ into folds (``dvsgrasp.grasp._train.class_folds``: three classes per fold, mixed
 fold a model is trained on the other classes' training instances (the ``instance`` protocol) and
 tested on every window of the fold's classes (*pseudo-unseen*) and on the held-out instance of the
 others (*seen*). Each candidate is a JSON object with optional ``params`` (training parameters, see
-``DEFAULT_TRAINING``) and ``arch`` (``DEFAULT_ARCH``). With several seeds it also reports the mean
+``DEFAULT_TRAINING``), ``arch`` (``DEFAULT_ARCH``) and ``input`` (:func:`dvsgrasp.grasp.load_grasp_data`'s input
+options: ``{"scale": "roi"}`` trains and tests on inputs whose ROI box fills the frame). With several seeds it also reports the mean
 of the seeds' probabilities (a deep ensemble of separately trained models: with one-member candidates
 and seeds s, s+1, ..., exactly what ``dvsgrasp train --seed s --members N`` ships).
 
@@ -73,14 +74,16 @@ def main() -> int:
     import torch
 
     torch.set_num_threads(2)
-    data = load_grasp_data(args.dataset_dir, progress=False)
-    train_data = GraspData.concat([load_grasp_data(d, progress=False) for d in args.train_dir]) if args.train_dir else data
-    extra = {d: load_grasp_data(d, progress=False) for d in args.also_test}
     seeds = [int(s) for s in args.seeds.split(",")]
     folds = class_folds(args.folds)
     results: dict[str, dict] = {}
     for name, spec in args.candidate:
         spec = json.loads(spec)
+        inp = spec.get("input", {})  # the same windows, built with these input options (cached per option set)
+        data = load_grasp_data(args.dataset_dir, progress=False, **inp)
+        train_data = (GraspData.concat([load_grasp_data(d, progress=False, **inp) for d in args.train_dir])
+                      if args.train_dir else data)
+        extra = {d: load_grasp_data(d, progress=False, **inp) for d in args.also_test}
         params = {**DEFAULT_TRAINING, **spec.get("params", {})}
         arch = {**DEFAULT_ARCH, **spec.get("arch", {})}
         names = ["pseudo_unseen", "seen"] + [f"{c}@{d}" for d in extra for c in ("pseudo_unseen", "seen")]
