@@ -44,7 +44,7 @@ SENSOR = 128
 N_EVENTS = 2000
 NOISE_SHARE = 0.03
 
-Shape = tuple[list[np.ndarray], list[np.ndarray]]  # filled polygons, holes; unit width, the grasp axis along +y
+Shape = list[np.ndarray]  # filled polygons of unit width, the grasp axis along +y
 
 
 def _ellipse(rx: float, ry: float, cy: float = 0.0, n: int = 64) -> np.ndarray:
@@ -53,25 +53,25 @@ def _ellipse(rx: float, ry: float, cy: float = 0.0, n: int = 64) -> np.ndarray:
 
 
 def pen(rng: np.random.Generator) -> Shape:
-    return [_ellipse(0.5, rng.uniform(2.0, 4.5))], []
+    return [_ellipse(0.5, rng.uniform(2.0, 4.5))]
 
 
 def bottle(rng: np.random.Generator) -> Shape:
     h, nw = rng.uniform(2.0, 3.2), rng.uniform(0.3, 0.45)
     shoulder = h / 2 - h * rng.uniform(0.2, 0.35)
     return [np.array([(-0.5, -h / 2), (0.5, -h / 2), (0.5, shoulder - 0.3), (nw / 2, shoulder), (nw / 2, h / 2),
-                      (-nw / 2, h / 2), (-nw / 2, shoulder), (-0.5, shoulder - 0.3)])], []
+                      (-nw / 2, h / 2), (-nw / 2, shoulder), (-0.5, shoulder - 0.3)])]
 
 
 def jar(rng: np.random.Generator) -> Shape:  # squat: 1.1–1.5 times as tall as wide, a narrower lid
     h, base, k = rng.uniform(1.1, 1.5), rng.uniform(0.8, 1.0), rng.uniform(0.05, 0.2)
     return [np.array([(-base / 2, -h / 2), (base / 2, -h / 2), (0.5, h / 2 - k), (0.45, h / 2), (-0.45, h / 2),
-                      (-0.5, h / 2 - k)])], []
+                      (-0.5, h / 2 - k)])]
 
 
 def glass(rng: np.random.Generator) -> Shape:  # a drinking glass: wider at the top
     h, base = rng.uniform(1.2, 1.8), rng.uniform(0.6, 0.85)
-    return [np.array([(-base / 2, -h / 2), (base / 2, -h / 2), (0.5, h / 2), (-0.5, h / 2)])], []
+    return [np.array([(-base / 2, -h / 2), (base / 2, -h / 2), (0.5, h / 2), (-0.5, h / 2)])]
 
 
 def _rounded_rectangle(h: float, r: float = 0.12) -> np.ndarray:
@@ -82,23 +82,23 @@ def _rounded_rectangle(h: float, r: float = 0.12) -> np.ndarray:
 
 
 def phone(rng: np.random.Generator) -> Shape:
-    return [_rounded_rectangle(rng.uniform(1.8, 2.3))], []
+    return [_rounded_rectangle(rng.uniform(1.8, 2.3))]
 
 
 def remote(rng: np.random.Generator) -> Shape:
-    return [_rounded_rectangle(rng.uniform(2.8, 4.0))], []
+    return [_rounded_rectangle(rng.uniform(2.8, 4.0))]
 
 
 def egg(rng: np.random.Generator) -> Shape:  # a computer mouse from above: wider towards one end
     a = np.linspace(0.0, 2 * np.pi, 80, endpoint=False)
     h = rng.uniform(1.4, 1.9)
-    return [np.column_stack([0.5 * np.cos(a) * (1 + 0.25 * np.sin(a)), h / 2 * np.sin(a)])], []
+    return [np.column_stack([0.5 * np.cos(a) * (1 + 0.25 * np.sin(a)), h / 2 * np.sin(a)])]
 
 
 def spoon(rng: np.random.Generator) -> Shape:
     length = rng.uniform(2.5, 3.5)
     handle = np.array([(-0.1, -length / 2), (0.1, -length / 2), (0.1, length / 2 - 0.9), (-0.1, length / 2 - 0.9)])
-    return [_ellipse(0.5, 0.6, length / 2 - 0.6), handle], []
+    return [_ellipse(0.5, 0.6, length / 2 - 0.6), handle]
 
 
 def cup(rng: np.random.Generator) -> Shape:  # side view: a tapered body 1.0–1.6 times as tall as wide, a loop handle
@@ -113,7 +113,9 @@ def cup(rng: np.random.Generator) -> Shape:  # side view: a tapered body 1.0–1
     inner = np.column_stack([x0 + 0.8 * inner_r * np.cos(a[::-1]), cy + inner_r * np.sin(a[::-1])])
     side = rng.choice([-1.0, 1.0])  # the handle on the right or the left
     flip = np.array([side, 1.0])
-    return [body * flip, np.vstack([outer, inner]) * flip], [inner * flip]
+    # the handle: the band between the two arcs, out along the outer one and back along the inner one, so the
+    # loop's hole (between the inner arc and the body's wall) stays empty without cutting into the body
+    return [body * flip, np.vstack([outer, inner]) * flip]
 
 
 FAMILIES: dict[str, Callable[[np.random.Generator], Shape]] = dict(
@@ -124,9 +126,7 @@ def window(shape: Shape, angle_deg: float, height_px: float, centre: np.ndarray,
            tilt: np.ndarray | None = None) -> np.ndarray:
     """2000 events on the outline of ``shape`` (optionally foreshortened by the 2 × 2 ``tilt``) turned to
     ``angle_deg``, ``height_px`` tall, centred at ``centre``, plus 3 % noise events."""
-    polys, holes = shape
-    if tilt is not None:
-        polys, holes = [p @ tilt.T for p in polys], [p @ tilt.T for p in holes]
+    polys = shape if tilt is None else [p @ tilt.T for p in shape]
     pts = np.vstack(polys)
     scale = height_px / float(np.ptp(pts[:, 1]))
     a = np.radians(angle_deg)
@@ -137,10 +137,10 @@ def window(shape: Shape, angle_deg: float, height_px: float, centre: np.ndarray,
         return p[:, 0] * c - p[:, 1] * s + centre[0], p[:, 0] * s + p[:, 1] * c + centre[1]
 
     filled = np.zeros((SENSOR, SENSOR), dtype=bool)  # [y, x]
-    for p, value in [(p, True) for p in polys] + [(p, False) for p in holes]:
+    for p in polys:
         x, y = placed(p)
         rr, cc = fill_polygon(y, x, filled.shape)
-        filled[rr, cc] = value
+        filled[rr, cc] = True
     outline = filled & ~ndi.binary_erosion(filled)
     ys, xs = np.nonzero(outline)
     if len(xs) == 0:

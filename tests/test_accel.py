@@ -278,13 +278,48 @@ def test_the_compiled_selection_tells_edges_across_the_view_as_numpys(seed, n_li
 def test_the_compiled_extent_ratios_equal_numpys(seed, n, kind, angles):
     from dvsgrasp.orientation import _extent_ratios
 
-    w = _windows_to_compare(seed, n, kind)[:n]
+    w = _windows_to_compare(seed, n, kind)
     x, y = w["x"].astype(np.float64), w["y"].astype(np.float64)
-    if kind == 3 and seed % 2:  # few distinct values on a line: ties at the order statistics, a zero width
+    if kind == 3 and seed % 2:  # few distinct values on a line: ties at the order statistics
         x = np.floor(y / 16.0)
         y = x * 2.0
     a, b = _on_both(lambda: _extent_ratios(x, y, np.array(angles)))
     assert np.array_equal(a, b)
+
+
+def test_the_compiled_extent_ratios_equal_numpys_beyond_the_heaps_reach_and_refuse_bad_buffers():
+    # past about 12 750 points the 2 % order statistics no longer fit the bounded heap and quickselect finds them
+    from dvsgrasp.orientation import _extent_ratios
+
+    rng = np.random.default_rng(4)
+    angles = np.array([-90.0, -33.0, 0.0, 45.0, 89.9])
+    for n in (1, 2, 12_700, 12_750, 12_800, 30_000):
+        x, y = np.floor(rng.normal(64, 20, (2, n)))
+        a, b = _on_both(lambda: _extent_ratios(x, y, angles))
+        assert np.array_equal(a, b), n
+    fast = _accel._compiled
+    c, s, out = np.ones(2), np.zeros(2), np.empty(2)
+    with pytest.raises(ValueError):  # no point
+        fast.extent_ratios(np.empty(0), np.empty(0), c, s, out)
+    with pytest.raises(ValueError):  # x and y of different lengths
+        fast.extent_ratios(np.zeros(3), np.zeros(2), c, s, out)
+    with pytest.raises(ValueError):  # an output that does not fit the axes
+        fast.extent_ratios(np.zeros(3), np.zeros(3), c, s, np.empty(3))
+
+
+def test_the_compiled_symmetry_sums_refuse_an_index_off_the_canvas_wherever_it_lies():
+    fast = _accel._compiled
+    canvas = np.ones(16, dtype=np.float32)
+    disc = np.arange(8, dtype=np.intp)
+    for bad in (-1, 16, 2**62):
+        for at in (0, 5, 7):  # in the first block of four, the second, the tail
+            maps = np.tile(disc, (2, 1))
+            maps[1, at] = bad
+            with pytest.raises(ValueError, match="off the canvas"):
+                fast.symmetry_sums(canvas, disc, np.ascontiguousarray(maps), b"", np.empty(2))
+    sym = np.empty(2)
+    fast.symmetry_sums(canvas, disc, np.ascontiguousarray(np.tile(disc, (2, 1))), b"", sym)
+    assert sym.tolist() == [1.0, 1.0]
 
 
 @_PROPERTY
@@ -354,7 +389,7 @@ def test_the_compiled_symmetry_sums_and_mirror_checks_equal_numpys_to_rounding(s
     out = _on_both(lambda: estimate_orientation(w, (128, 128), method=method, size=size, noise_filter=False))
     a, b = out
     assert a.reliable == b.reliable and a.reason == b.reason
-    if b.symmetry is not None:
+    if b.symmetry.size:  # PRST ran (a window of one pixel, say, stops before it: no S, a NaN angle on both)
         assert np.allclose(a.symmetry, b.symmetry, rtol=1e-12, atol=1e-14)
         assert np.array_equal(a.candidates_deg, b.candidates_deg) and a.chosen == b.chosen
         assert np.allclose(a.edge_score, b.edge_score, rtol=1e-12, atol=1e-14)

@@ -10,6 +10,7 @@ import pytest
 
 from dvsgrasp.orientation import angle_error, estimate_orientation
 
+pytest.importorskip("skimage", reason="the benchmark fills its polygons with scikit-image (the realism extra)")
 _SPEC = importlib.util.spec_from_file_location(
     "independent_shapes", Path(__file__).resolve().parents[1] / "benchmarks" / "independent_shapes.py")
 shapes = importlib.util.module_from_spec(_SPEC)
@@ -27,16 +28,16 @@ def test_an_elongated_silhouettes_outline_lies_along_the_angle_it_is_drawn_at(fa
     assert angle_error(r.angle_deg, angle) <= 5.0
 
 
-def test_a_cups_handle_lies_across_its_bodys_axis_on_either_side():
+def test_a_cups_handle_lies_beside_its_body_on_either_side():
     rng = np.random.default_rng(0)
     sides = set()
     for _ in range(12):
-        polys, holes = shapes.cup(rng)
-        body, handle = polys
-        assert np.ptp(body[:, 1]) > np.ptp(body[:, 0])  # the body: taller than wide, its axis +y
-        assert abs(handle[:, 1].mean()) < 0.2 * np.ptp(body[:, 1])  # the handle beside the body, not above it
-        sides.add(np.sign(handle[:, 0].mean()))
-        assert len(holes) == 1
+        body, handle = shapes.cup(rng)
+        side = np.sign(handle[:, 0].mean())
+        sides.add(side)
+        wall = np.abs(body[:, 0]).max()
+        # the handle reaches out beyond the body's wall, within the body's height: across the body's axis (+y)
+        assert (side * handle[:, 0]).max() > wall + 0.1 and np.ptp(handle[:, 1]) < np.ptp(body[:, 1])
     assert sides == {-1.0, 1.0}
 
 
@@ -49,3 +50,6 @@ def test_the_tally_counts_every_window_once_per_condition():
         assert all(s in (0.0, 0.5, 1.0) for s in shares)  # two windows per family
         assert res[cond]["all"]["pca"] == pytest.approx(np.mean(shares))
     assert res["flat"]["pen"]["pca"] == 1.0
+    eq = [res["equivariance"][f]["pca"] for f in shapes.FAMILIES]
+    assert all(v is not None and 0.0 <= v <= 1.0 for v in eq)  # PCA commits to every flat window: each has a pair
+    assert res["equivariance"]["pen"]["pca"] == 1.0

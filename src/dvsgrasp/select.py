@@ -269,4 +269,4 @@ def select_object(
     if coverage > max_coverage:
         reason = f"no single object in view: events cover {coverage:.0%} of it (> {max_coverage:.0%})"
     # the share as a count over n: mean()'s float64 sum of 0s and 1s is this exact count, and 5 µs slower
-    return Selection(mask, np.count_nonzero(mask) / n, int(n_lab), int(np.count_nonzero(keep)), coverage, reason)
+    return Selection(mask, int(np.count_nonzero(mask)) / n, int(n_lab), int(np.count_nonzero(keep)), coverage, reason)

@@ -32,7 +32,6 @@ is an axis, so errors are circular mod 180° (:func:`angle_error`).
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from functools import partial
 from typing import Any, Callable
 
 import numpy as np
@@ -403,18 +402,13 @@ def _prst(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, *, method
         peak_symmetry=peak,
         roi=roi,
         smoothed=smoothed,
-        _mirror=mirrors[j] if mirror_step == 1 else partial(_mirror_matrix, smoothed, reflector, cand[j : j + 1]),
+        mirror=mirrors[j] if mirror_step == 1 else smoothed * reflector.reflect_axes(cand[j : j + 1])[0],
         centroid=centre,
         eigenvalues=eig,
         pca_deg=pca_angle,
         elongation=_elongation(eig),
         selected_share=selected_share,
     )
-
-
-def _mirror_matrix(smoothed: np.ndarray, reflector: Any, axis: np.ndarray) -> np.ndarray:
-    """``W_k = I_s ∘ Γ(I_s)`` on the whole frame for one grid axis (``OrientationResult.mirror``)."""
-    return smoothed * reflector.reflect_axes(axis)[0]
 
 
 def _paper(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **options: Any) -> OrientationResult:
@@ -507,7 +501,7 @@ def _combined(ev: np.ndarray, sensor_size: tuple[int, int], n_events: int, **opt
                 angle = grid + (refine_peak(r.symmetry, int(idx[j])) * (180.0 / len(r.axes_deg)) if options.get("refine", True)
                                 else 0.0)
                 r = replace(r, angle_deg=wrap_angle(angle), chosen=j, grid_angle_deg=grid,
-                            peak_symmetry=float(s[j]), _mirror=None)
+                            peak_symmetry=float(s[j]), mirror=None)
     if not r.reason and r.elongation >= ELONGATED and angle_error(r.angle_deg, r.pca_deg) > 10.0:
         r = replace(r, reliable=False, reason=(f"the symmetry axis ({r.angle_deg:+.1f}°) and the long axis "
                                                f"({r.pca_deg:+.1f}°) of an elongated object disagree"))

@@ -117,23 +117,13 @@ class OrientationResult:
     peak_symmetry: float = float("nan")
     roi: RoiFrame | None = None
     smoothed: np.ndarray | None = None
-    _mirror: Any = field(default=None, repr=False)  # the mirror matrix, or a function that makes it (``mirror``)
+    mirror: np.ndarray | None = None
     centroid: tuple[float, float] = (float("nan"), float("nan"))
     eigenvalues: np.ndarray = field(default_factory=lambda: np.full(2, np.nan))
     pca_deg: float = float("nan")
     elongation: float = float("nan")
     selected_share: float = float("nan")
     edges_deg: tuple[float, float] = (float("nan"), float("nan"))
-
-    @property
-    def mirror(self) -> np.ndarray | None:
-        """The chosen candidate's mirror matrix (see the class notes), made when first read: a diagnostic that
-        no later step needs, so a window does not pay for it."""
-        m = self._mirror
-        if callable(m):
-            m = m()
-            object.__setattr__(self, "_mirror", m)  # frozen: set once, as the value it stands for
-        return m
 
     def to_dict(self, diagnostics: bool = False) -> dict[str, Any]:
         """JSON-ready summary: ``angle_deg`` (None for NaN), ``reliable``, ``method``, ``reason``, counts;
