@@ -344,6 +344,23 @@ def test_train_window_option_and_the_pipeline_warns_on_another_window(tmp_path, 
         Pipeline((128, 128), PipelineConfig(n_events=1000), model=load_model())
 
 
+@pytest.mark.slow
+def test_train_scale_option_makes_a_model_whose_pipeline_builds_roi_inputs(tmp_path):
+    """`dvsgrasp train --scale roi`: the model's inputs fill the frame with the ROI box, and the pipeline's too."""
+    from dvsgrasp.chain import WindowChain
+    from dvsgrasp.cli import main
+
+    root = write_tiny_benchmark(tmp_path / "bench", classes=("bottle", "pen", "spoon"), instances=2, windows=2)
+    assert main(["train", str(root), "--out", str(tmp_path / "m"), "--scale", "roi", "--members", "1", "--quiet"]) == 0
+    model = load_model(tmp_path / "m")
+    assert model.metadata["input"]["scale"] == "roi" and model.input_kwargs["scale"] == "roi"
+    # a small pen fills the roi input's width far more than the sensor-scaled one
+    ev = shape_events("pen", 0.0, scale=0.4)
+    wide = [int((WindowChain((128, 128), input_kwargs=kw).grasp_input(ev, 0.0).max(axis=0) > 0).sum())
+            for kw in ({"scale": "sensor"}, model.input_kwargs)]
+    assert wide[1] > 2 * wide[0]
+
+
 def test_concat_joins_benchmarks_and_keeps_recordings_apart(tiny):
     from dvsgrasp.grasp._dataset import GraspData as GD
 

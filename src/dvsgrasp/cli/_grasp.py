@@ -35,6 +35,7 @@ def _train(args: argparse.Namespace) -> int:
         params=None if args.zoom_log2 is None else {"zoom_log2": args.zoom_log2},
         window=args.window,
         also=args.also_train,
+        scale=args.scale,
     )
     total = time.perf_counter() - t0
     tr, sp = meta["training"], meta["split"]
@@ -102,6 +103,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--window", type=window_size, default=DEFAULT_WINDOW, metavar="N",
                    help=f"events per training window (default {DEFAULT_WINDOW}, the paper's); run the model with the same "
                         "`dvsgrasp run --window N`")
+    p.add_argument("--scale", choices=("sensor", "roi"), default="sensor",
+                   help="the input's square: the sensor's size, so the apparent size is kept (default, the shipped "
+                        "model's), or the object's ROI box, which then fills the input whatever its distance; the "
+                        "pipeline builds each window's input as its model was trained (docs/grasp.md)")
     p.add_argument("--also-train", type=Path, action="append", default=[], metavar="DIR",
                    help="another benchmark of the same classes and instances whose training windows join DATASET_DIR's "
                         "(e.g. a copy with a hand holding each object, docs/scenes.md); repeatable")
