@@ -395,3 +395,25 @@ def test_train_command_also_trains_on_a_second_benchmark(tmp_path, capsys):
     assert meta["split"]["n_train"] == 16  # 8 of the first's, 8 of the second's in the same roles (instance 0)
     assert meta["split"]["test_seen_instances"] == {"bottle": [1], "pen": [1]}
     assert meta["dataset"]["also"][0]["n_windows"] == 8
+
+
+
+@pytest.mark.parametrize("argv, params", [([], None), (["--balanced"], {"balanced": True}),
+                                          (["--no-balanced", "--zoom-log2", "1"], {"zoom_log2": 1.0, "balanced": False})])
+def test_train_command_passes_the_loss_and_zoom_options_to_the_training(tmp_path, monkeypatch, argv, params):
+    """`dvsgrasp train --balanced` (a class-balanced loss) and `--zoom-log2` reach `train_model`; nothing else changes."""
+    import dvsgrasp.grasp._train as train
+    from dvsgrasp.cli import main
+
+    seen = {}
+
+    def fake(dataset_dir, out, **kw):
+        seen.update(kw)
+        return {"training": {"epochs": 1, "train_seconds": 0.0},
+                "split": {"n_train": 1, "train_classes": ["pen"], "n_test_seen": 0, "protocol": "instance", "n_test_unseen": 0},
+                "arch": {}}
+
+    monkeypatch.setattr(train, "train_model", fake)
+    monkeypatch.setattr("dvsgrasp.cli._grasp._need_torch", lambda: None)
+    assert main(["train", str(tmp_path), "--out", str(tmp_path / "m"), "--quiet", *argv]) == 0
+    assert seen["params"] == params

@@ -17,6 +17,16 @@ def _need_torch() -> None:
         raise DvsGraspError("training and export need torch: pip install 'dvsgrasp[train]'") from None
 
 
+def _params(args: argparse.Namespace) -> dict | None:
+    """The training parameters the command line changes from the defaults (None: the defaults)."""
+    p = {}
+    if args.zoom_log2 is not None:
+        p["zoom_log2"] = args.zoom_log2
+    if args.balanced is not None:
+        p["balanced"] = args.balanced
+    return p or None
+
+
 def _train(args: argparse.Namespace) -> int:
     _need_torch()
     from ..grasp._train import train_model
@@ -32,7 +42,7 @@ def _train(args: argparse.Namespace) -> int:
         cache_dir=args.cache,
         progress=not args.quiet,
         arch=arch,
-        params=None if args.zoom_log2 is None else {"zoom_log2": args.zoom_log2},
+        params=_params(args),
         window=args.window,
         also=args.also_train,
         scale=args.scale,
@@ -100,6 +110,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="also zoom each training input by 2**u, u uniform in ±Z (1: apparent sizes x0.5-x2, the viewing "
         "distance of an approach; default 0, the shipped model's training)",
     )
+    p.add_argument("--balanced", action=argparse.BooleanOptionalAction, default=None,
+                   help="weight each head's positive windows by its negatives / positives (a class-balanced loss); "
+                        "default: the shipped model's training (docs/grasp.md)")
     p.add_argument("--window", type=window_size, default=DEFAULT_WINDOW, metavar="N",
                    help=f"events per training window (default {DEFAULT_WINDOW}, the paper's); run the model with the same "
                         "`dvsgrasp run --window N`")
