@@ -25,7 +25,7 @@ def test_axis_mean_wraps_across_plus_minus_90():
 
 
 def test_fuser_issues_once_when_recent_windows_agree():
-    f = Fuser(PipelineConfig(min_windows=3, fuse_windows=5))
+    f = Fuser(PipelineConfig(min_windows=3, fuse_windows=5, min_evidence=None))  # the three-window rule alone
     assert f.add(_w(0, 30.0)) is None
     assert f.add(_w(1, 31.0)) is None
     d = f.add(_w(2, 29.0))
@@ -112,7 +112,7 @@ def test_the_sequential_rule_commands_after_two_saturated_windows_not_one():
     d = f.add(_w(1, 31.0, p=1.0))
     assert d is not None and d.issued and d.n_windows == 2 and "sequential" in d.reason
     assert d.evidence == pytest.approx(2 * math.log((1 - 1e-4) / 1e-4), abs=1e-3)  # each window clipped
-    assert PipelineConfig().min_evidence == 18.4  # the default: two saturated windows
+    assert PipelineConfig().min_evidence == pytest.approx(math.log(0.999 / 0.001), abs=0.01)  # the default: p = 0.999
     # without the sequential rule (min_evidence None) the fuser waits for the third window on the same windows
     f0 = Fuser(PipelineConfig(min_windows=3, min_evidence=None))
     assert f0.add(_w(0, 30.0, p=1.0)) is None and f0.add(_w(1, 31.0, p=1.0)) is None

@@ -56,10 +56,12 @@ from .select import DEFAULT_MAX_COVERAGE
 #: The sequential rule's clip of a window's probability (:attr:`PipelineConfig.min_evidence`): a float32 sigmoid
 #: saturates at 1.0, and a saturated window must not carry unbounded evidence.
 EVIDENCE_CLIP = 1e-4
-#: The sequential rule's default threshold: the evidence of two saturated windows (each at most
-#: ``log((1 − c) / c)`` = 9.21 for c = ``EVIDENCE_CLIP``; 18.4 sits a hair below their sum so that rounding cannot
-#: matter). Not tuned: the value a rule "two windows, each all but certain" gives (docs/pipeline.md).
-DEFAULT_MIN_EVIDENCE = 18.4
+#: The sequential rule's default threshold: the evidence of one window at p = 0.999 (``log(0.999 / 0.001)`` = 6.91;
+#: 6.9 a hair below it), carried by the two windows the rule needs at least — two windows at p ≥ 0.97 each. A
+#: point of the sweep in docs/pipeline.md (the others: 9.2, the most one window carries, ``log((1 − c) / c)`` for
+#: c = ``EVIDENCE_CLIP``; 13.8; 18.4, two such windows, the default until 2026-12-23), chosen as the smallest one
+#: that on the validation split and the development real recordings commands no worse than 18.4.
+DEFAULT_MIN_EVIDENCE = 6.9
 
 
 def axis_mean(angles_deg: Sequence[float], weights: Sequence[float] | None = None) -> tuple[float, float]:
@@ -107,8 +109,8 @@ class PipelineConfig:
         issue before ``min_windows`` windows, from two on, once the fused windows' evidence for the fused grasp —
         the sum over them of its log-odds, ``log(p / (1 − p))`` with p clipped to [``EVIDENCE_CLIP``,
         1 − ``EVIDENCE_CLIP``] — reaches this; the angle spread, the agreement and ``min_confidence`` hold as always.
-        One window carries at most ``log((1 − c) / c)`` = 9.21 for c = 1e-4, so the default
-        (``DEFAULT_MIN_EVIDENCE`` = 18.4) asks for two saturated windows.
+        One window carries at most ``log((1 − c) / c)`` = 9.21 for c = 1e-4; the default
+        (``DEFAULT_MIN_EVIDENCE`` = 6.9, one window's evidence at p = 0.999) asks for two windows at p ≥ 0.97 each.
     min_agreement : fraction of the fused windows whose own grasp equals the fused grasp.
     max_spread_deg : circular spread of the fused windows' angles must not exceed this.
     rearm_us : for a live stream: this long (event time, µs) after a command, a new approach begins and the next

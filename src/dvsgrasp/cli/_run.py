@@ -170,7 +170,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "each command is printed as it issues")
     p.add_argument("--min-evidence", type=positive_float_or_off, metavar="E",
                    help="the sequential rule: command after two windows once their summed log-odds for the grasp "
-                   "reach E (default: PipelineConfig's, two saturated windows; 'off': wait for three windows; "
+                   "reach E (default: PipelineConfig's, 6.9, one window's evidence at p = 0.999; 'off': wait for three windows; "
                    "docs/pipeline.md)")
     p.add_argument("--realtime", action="store_true", help="replay at the recording's own pace")
     p.add_argument("--udp", metavar="HOST:PORT", help="send the hand commands as JSON over UDP")
