@@ -53,7 +53,7 @@ def _window(k, scores):
 def test_the_fuser_decides_and_agrees_by_its_configured_rule():
     power_heavy = [0.99, 0.01, 0.97]  # a bottle-like window: power and tripod both confident
     for rule, expected in (("argmax", "power"), ("applicable", "tripod")):
-        fuser = Fuser(PipelineConfig(grasp_rule=rule))
+        fuser = Fuser(PipelineConfig(grasp_rule=rule, min_evidence=None))  # the three-window rule: a command at the third
         issued = [fuser.add(_window(k, power_heavy)) for k in range(3)]
         d = issued[-1]
         assert d is not None and d.issued and d.grasp == expected and d.agreement == 1.0

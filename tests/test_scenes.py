@@ -39,7 +39,8 @@ def _window(k, object_in_view=True, angle=30.0):
 
 
 def test_a_window_with_no_object_breaks_the_approach():
-    f = Fuser(PipelineConfig(min_windows=3, fuse_windows=5))
+    # the three-window rule alone (the sequential rule would command on the first two confident windows)
+    f = Fuser(PipelineConfig(min_windows=3, fuse_windows=5, min_evidence=None))
     # two object windows, then a scene: the next two object windows alone are not enough
     for k, seen in enumerate([True, True, False, True, True]):
         assert f.add(_window(k, seen)) is None
