@@ -397,7 +397,6 @@ def test_train_command_also_trains_on_a_second_benchmark(tmp_path, capsys):
     assert meta["dataset"]["also"][0]["n_windows"] == 8
 
 
-
 @pytest.mark.parametrize("argv, params", [([], None), (["--balanced"], {"balanced": True}),
                                           (["--no-balanced", "--zoom-log2", "1"], {"zoom_log2": 1.0, "balanced": False})])
 def test_train_command_passes_the_loss_and_zoom_options_to_the_training(tmp_path, monkeypatch, argv, params):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import time
 from pathlib import Path
+from typing import Any
 
 from ..errors import DvsGraspError
 from ._types import nonnegative_float, positive_int, window_size
@@ -17,7 +18,7 @@ def _need_torch() -> None:
         raise DvsGraspError("training and export need torch: pip install 'dvsgrasp[train]'") from None
 
 
-def _params(args: argparse.Namespace) -> dict | None:
+def _params(args: argparse.Namespace) -> dict[str, Any] | None:
     """The training parameters the command line changes from the defaults (None: the defaults)."""
     p = {}
     if args.zoom_log2 is not None:

@@ -49,9 +49,9 @@ GRID = {
 
 
 #: The sequential rule (:attr:`~dvsgrasp.pipeline.PipelineConfig.min_evidence`) swept at the other defaults: None is
-#: the rule off (three windows); 6.9 is one window's evidence at p = 0.999 (the default), 9.2 the most evidence one window
-#: carries (its probability clipped at 1 − 1e-4), 18.4 two such windows. The rule always needs two windows (a single angle cannot show that it holds). Beside it, the rule off
-#: (three windows) with two windows instead of three.
+#: the rule off (three windows); 6.9 is one window's evidence at p = 0.999 (the default), 9.2 the most evidence one
+#: window carries (its probability clipped at 1 − 1e-4), 18.4 two such windows. The rule always needs two windows (a
+#: single angle cannot show that it holds). Beside it, the rule off (three windows) with two windows instead of three.
 SEQUENTIAL = ({"min_windows": (3,), "min_evidence": (None, 6.9, 9.2, 13.8, 18.4)},
               {"min_windows": (2,), "min_evidence": (None,)})
 
