@@ -63,6 +63,7 @@ def test_the_sequential_rule_from_the_command_line_commands_no_later(pen_file, c
     assert off["issued"] and default["issued"] and default["grasp"] == off["grasp"]
     # the default is the sequential rule at one window's evidence at p = 0.999: never later than three windows
     assert default["windows"][-1] <= off["windows"][-1] and default["evidence"] >= 6.9
+    assert len(default["windows"]) == 2 and "sequential" in default["reason"]  # it fired: two confident windows
     # 30 is more than three saturated windows carry (27.6): the rule never fires before the ordinary one
     assert strict["windows"] == off["windows"]
     with pytest.raises(SystemExit):

@@ -400,7 +400,7 @@ def test_train_command_also_trains_on_a_second_benchmark(tmp_path, capsys):
 @pytest.mark.parametrize("argv, params", [([], None), (["--balanced"], {"balanced": True}),
                                           (["--no-balanced", "--zoom-log2", "1"], {"zoom_log2": 1.0, "balanced": False})])
 def test_train_command_passes_the_loss_and_zoom_options_to_the_training(tmp_path, monkeypatch, argv, params):
-    """`dvsgrasp train --balanced` (a class-balanced loss) and `--zoom-log2` reach `train_model`; nothing else changes."""
+    """`dvsgrasp train --balanced` (a class-balanced loss) and `--zoom-log2` reach `train_model` as its `params`."""
     import dvsgrasp.grasp._train as train
     from dvsgrasp.cli import main
 
@@ -413,6 +413,5 @@ def test_train_command_passes_the_loss_and_zoom_options_to_the_training(tmp_path
                 "arch": {}}
 
     monkeypatch.setattr(train, "train_model", fake)
-    monkeypatch.setattr("dvsgrasp.cli._grasp._need_torch", lambda: None)
     assert main(["train", str(tmp_path), "--out", str(tmp_path / "m"), "--quiet", *argv]) == 0
     assert seen["params"] == params

@@ -19,8 +19,8 @@ def _need_torch() -> None:
 
 
 def _params(args: argparse.Namespace) -> dict[str, Any] | None:
-    """The training parameters the command line changes from the defaults (None: the defaults)."""
-    p = {}
+    """The training parameters the command line sets (None: none; the training's defaults then hold)."""
+    p: dict[str, Any] = {}
     if args.zoom_log2 is not None:
         p["zoom_log2"] = args.zoom_log2
     if args.balanced is not None:

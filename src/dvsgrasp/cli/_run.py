@@ -168,10 +168,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--rearm", type=nonnegative_float, metavar="SECONDS",
                    help="for live streams: a new approach (and command) may begin this long after a command; "
                    "each command is printed as it issues")
+    from ..pipeline import DEFAULT_MIN_EVIDENCE
+
     p.add_argument("--min-evidence", type=positive_float_or_off, metavar="E",
                    help="the sequential rule: command after two windows once their summed log-odds for the grasp "
-                   "reach E (default: PipelineConfig's, 6.9, one window's evidence at p = 0.999; 'off': wait for three windows; "
-                   "docs/pipeline.md)")
+                   f"reach E (default {DEFAULT_MIN_EVIDENCE:g}, one window's evidence at p = 0.999; 'off': wait for three "
+                   "windows; docs/pipeline.md)")
     p.add_argument("--realtime", action="store_true", help="replay at the recording's own pace")
     p.add_argument("--udp", metavar="HOST:PORT", help="send the hand commands as JSON over UDP")
     p.add_argument("--json", action="store_true", help="one JSON line per window, then one per file")
